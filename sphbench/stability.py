@@ -237,7 +237,7 @@ def run_one(case: Case, force: bool = False):
     """Run a case through the runner and return its stored dataset; unless ``force``,
     a stored complete run of the same spec (report.collisions.current_runs: the same
     spec when read with the current models) is reused instead."""
-    from .report.collisions import current_runs
+    from .report import current_runs
     from .runner import run_case
 
     if not force:

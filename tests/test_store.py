@@ -33,3 +33,40 @@ def test_unstable_run_stops_and_keeps_frames(tmp_path):
     assert back.attrs["status"] == "unstable"
     assert back.sizes["time"] >= 2
     assert np.isfinite(back.position.values).all()
+
+
+def test_reports_read_the_catalogue_spec_not_a_newer_experiment(tmp_path, capsys):
+    """A report reads the run of the spec as the catalogue gives it; a newer run of
+    the same variant with other settings (``--set``) stands in only when there is no
+    such run, with a warning."""
+    from sphbench.catalogue import load_all, resolve
+    from sphbench.report import catalogue_runs, specified_runs
+    from sphbench.runner import run_case
+
+    spec = tmp_path / "selection_probe.toml"
+    spec.write_text("""name = "selection_probe"
+dimension = 2
+spacing = 1.0
+[[bodies]]
+name = "b"
+velocity = [0.01, 0.0]
+[bodies.geometry.shape]
+kind = "rectangle"
+origin = [0.0, 0.0]
+size = [4.0, 4.0]
+[time]
+steps = 4
+[output]
+frames = 2
+[variants.a]
+""")
+    exp = resolve(str(spec), "a", {"time": {"steps": 6}})
+    run_case(exp)  # an experiment only: it stands in, with a warning
+    got = catalogue_runs(str(spec))
+    assert int(got["a"].attrs["steps"]) == 6
+    assert "no run of the catalogue's spec" in capsys.readouterr().err
+    (case,) = load_all(str(spec))
+    run_case(case)
+    run_case(resolve(str(spec), "a", {"time": {"steps": 8}}), force=True)  # a newer experiment
+    assert int(catalogue_runs(str(spec))["a"].attrs["steps"]) == 4
+    assert [int(ds.attrs["steps"]) for ds in specified_runs(str(spec))] == [4]

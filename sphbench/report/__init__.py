@@ -1,5 +1,6 @@
-"""Report stage: one module per case family, each turning the latest complete
-runs of a case into ``reports/<case>.pdf`` and ``reports/<case>.json``.
+"""Report stage: one module per case family, each turning the stored runs of a case,
+as the catalogue specifies it now (catalogue_runs, specified_runs), into
+``reports/<case>.pdf`` and ``reports/<case>.json``.
 
 A report module exposes ``report(case_name, out_dir) -> (pdf_path, json_path)``
 and registers itself in :data:`REPORTS`."""
@@ -56,40 +57,125 @@ def case_of(ds):
     return resolve_raw(tomllib.loads(ds.attrs["spec"]), "run.nc")
 
 
-def catalogue_runs(name: str) -> dict:
-    """The stored run of each catalogue variant of a case: variant name -> dataset.
+def current_runs(cases) -> dict:
+    """The stored runs of these resolved cases as they are specified now, that ran to
+    their end or stopped unstable (an unstable run keeps its frames up to the trouble
+    and is reported as such): spec hash -> dataset, the newest run of each spec.
 
-    The run of the variant exactly as the catalogue specifies it now (matched by
-    spec hash) comes first; failing that, the latest complete run of that variant
-    made by `sphbench run` (with --set, say), never a sweep point, which would
-    otherwise pass for the variant. Variants never run are absent."""
+    A stored run matches when its own spec, read back with the current spec models,
+    has the case's spec hash: a field added to the models later with a default (that
+    leaves behaviour as it was) does not orphan the runs made before it; a run of an
+    older or different setting (an experiment with ``--set``) does not match."""
+    import tomllib
+
     from .. import store
-    from ..catalogue import load_all
-    from ..runner import run_id
+    from ..catalogue import resolve_raw, spec_hash
 
+    want = {spec_hash(c): c for c in cases}
+    out = {}
+    for name in sorted({c.name for c in cases}):
+        for p in store.runs(name, status=None):  # oldest first: a newer run replaces an older
+            ds = store.read(p)
+            if ds.attrs.get("status") not in ("complete", "unstable"):
+                continue
+            try:
+                h = spec_hash(resolve_raw(tomllib.loads(ds.attrs["spec"]), str(p)))
+            except Exception:  # noqa: BLE001 - a spec the current models reject is not current
+                continue
+            if h in want:
+                out[h] = ds
+    return out
+
+
+def sweep_cases(name: str) -> list:
+    """The resolved points of every catalogue sweep of case ``name``."""
+    from ..sweep import expand, sweep_paths
+
+    from ..catalogue import read_toml
+
+    cases = []
+    for sweep, path in sorted(sweep_paths().items()):
+        if read_toml(path).get("case") != name:
+            continue
+        cases += [p.case for p in expand(sweep)[1]]
+    return cases
+
+
+def warn_engine(name: str, runs: dict) -> None:
+    """Warn (stderr) about runs made by an older engine."""
     import sys
 
     from ..stack import GENERATOR_VERSION
 
-    out = {}
-    for case in load_all(name):
-        key = case.variant or "base"
-        p = store.run_dir(case.name, run_id(case)) / "run.nc"
-        if p.exists():
-            ds = store.read(p)
-            if ds.attrs.get("status") == "complete":
-                out[key] = ds
-                continue
-        for q in reversed(store.runs(name, case.variant)):
-            ds = store.read(q)
-            if not ds.attrs.get("sweep"):
-                out[key] = ds
-                break
-    for key, ds in out.items():
+    for key, ds in runs.items():
         if str(ds.attrs.get("engine_version")) != GENERATOR_VERSION:
             print(f"warning: {name}/{key}: this run was made by an older engine (version "
-                  f"{ds.attrs.get('engine_version', '1')}, now {GENERATOR_VERSION}); rerun it with "
-                  f"`sphbench run {name} --variant {key}`", file=sys.stderr)
+                  f"{ds.attrs.get('engine_version', '1')}, now {GENERATOR_VERSION}); rerun it",
+                  file=sys.stderr)
+
+
+def _stand_in(name: str, variant, key: str):
+    """The latest complete non-sweep run of a variant, with a warning that it is not
+    the catalogue's setting (None when there is none)."""
+    import sys
+
+    from .. import store
+
+    for q in reversed(store.runs(name, variant)):
+        ds = store.read(q)
+        if not ds.attrs.get("sweep"):
+            print(f"warning: {name}/{key}: no run of the catalogue's spec; reporting {q.parent.name}, "
+                  f"run with other settings (`sphbench run {name}"
+                  f"{'' if variant is None else ' --variant ' + variant}` makes the catalogue's)",
+                  file=sys.stderr)
+            return ds
+    return None
+
+
+def specified_runs(name: str, sweeps: bool = True) -> list:
+    """Runs of the case's catalogue variants and (with ``sweeps``) of the points of its
+    catalogue sweeps, each exactly as specified now (current_runs): a list of
+    datasets, oldest first. Experiments run with ``--set`` are left out, except that
+    a catalogue variant with no run of its own (and no sweep point of it) is stood in
+    for by its latest non-sweep run, with a warning."""
+    from ..catalogue import load_all
+
+    variants = list(load_all(name))
+    runs = current_runs(variants + (sweep_cases(name) if sweeps else []))
+    have = {ds.attrs.get("variant") or None for ds in runs.values()}
+    out = list(runs.values())
+    for case in variants:
+        if case.variant not in have:
+            ds = _stand_in(case.name, case.variant, case.variant or "base")
+            if ds is not None:
+                out.append(ds)
+    warn_engine(name, {f"{ds.attrs.get('variant') or 'base'} ({ds.attrs.get('spec_hash', '')[:10]})": ds
+                       for ds in out})
+    return out
+
+
+def catalogue_runs(name: str) -> dict:
+    """The stored run of each catalogue variant of a case: variant name -> dataset.
+
+    The run of the variant exactly as the catalogue specifies it now (current_runs)
+    comes first; failing that, the latest complete run of that variant made by
+    `sphbench run` (with --set, say), never a sweep point, with a warning that it is
+    not the catalogue's setting. Variants never run are absent."""
+    from ..catalogue import load_all, spec_hash
+
+    out = {}
+    cases = list(load_all(name))
+    cur = current_runs(cases)
+    for case in cases:
+        key = case.variant or "base"
+        h = spec_hash(case)
+        if h in cur:
+            out[key] = cur[h]
+            continue
+        ds = _stand_in(case.name, case.variant, key)
+        if ds is not None:
+            out[key] = ds
+    warn_engine(name, out)
     return out
 
 

@@ -39,10 +39,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import measures, store
-from ..catalogue import resolve_raw
+from .. import measures
 from ..reference.analytic import elastic_collision_1d
-from . import pdf_pages, write_json
+from . import current_runs, pdf_pages, write_json
 
 
 from . import case_of as _case_of  # noqa: E402  (shared by every report)
@@ -180,35 +179,6 @@ def analyse(ds) -> list[dict]:
 def key_of(r) -> str:
     tag = "" if r.get("artificial_stress", True) else " no-art-stress"
     return f"{r['mode']}{tag} u={r['u_over_c']:.4g}c MA/MB={r['mass_ratio']:.3g}"
-
-
-def current_runs(cases) -> dict:
-    """The stored runs of these resolved cases as they are specified now, that ran to
-    their end or stopped unstable (an unstable run keeps its frames up to the trouble
-    and is reported as such): spec hash -> dataset, the newest run of each spec.
-
-    A stored run matches when its own spec, read back with the current spec models,
-    has the case's spec hash: a field added to the models later with a default (that
-    leaves behaviour as it was) does not orphan the runs made before it; a run of an
-    older or different setting does not match."""
-    import tomllib
-
-    from ..catalogue import spec_hash
-
-    want = {spec_hash(c): c for c in cases}
-    out = {}
-    for name in sorted({c.name for c in cases}):
-        for p in store.runs(name, status=None):  # oldest first: a newer run replaces an older
-            ds = store.read(p)
-            if ds.attrs.get("status") not in ("complete", "unstable"):
-                continue
-            try:
-                h = spec_hash(resolve_raw(tomllib.loads(ds.attrs["spec"]), str(p)))
-            except Exception:  # noqa: BLE001 - a spec the current models reject is not current
-                continue
-            if h in want:
-                out[h] = ds
-    return out
 
 
 def _specified(name: str) -> list:

@@ -38,9 +38,8 @@ import tomllib
 
 import numpy as np
 
-from .. import store
 from ..catalogue import resolve, resolve_raw, spec_dict
-from . import pdf_pages, write_json
+from . import catalogue_runs, pdf_pages, specified_runs, write_json
 
 
 # ---------------------------------------------------------------- helpers
@@ -48,16 +47,19 @@ from . import case_of  # noqa: E402  (shared by every report)
 
 
 def _runs(name):
-    paths = store.runs(name)
-    if not paths:
+    """Runs of the case's catalogue variants and of its sweeps' points, as specified
+    now (report.specified_runs), oldest first."""
+    runs = specified_runs(name)
+    if not runs:
         raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
-    return [store.read(p) for p in paths]
+    return runs
 
 
-def _by_variant(datasets):
-    out = {}
-    for ds in datasets:  # newest last: the latest run of a variant wins
-        out[ds.attrs.get("variant") or "base"] = ds
+def _variants(name):
+    """variant -> the run of the catalogue's spec (report.catalogue_runs)."""
+    out = catalogue_runs(name)
+    if not out:
+        raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
     return out
 
 
@@ -203,7 +205,7 @@ def _public(r):
 def report_bounce(name: str, out_dir):
     import matplotlib.pyplot as plt
 
-    res = {v: analyse_bounce(ds) for v, ds in _by_variant(_runs(name)).items()}
+    res = {v: analyse_bounce(ds) for v, ds in _variants(name).items()}
     pdf = out_dir / f"{name}.pdf"
     title = {"wall_bounce": "A.2 ball against a fixed wall, kernel interaction (Fig 3.5)",
              "penalty_bounce": "A.6 ball against a fixed wall: kernel against penalty contact (Fig 4.7)"}.get(name, name)

@@ -39,7 +39,6 @@ import tomllib
 
 import numpy as np
 
-from .. import store
 from ..catalogue import resolve_raw
 from . import pdf_pages, write_json
 
@@ -51,13 +50,12 @@ from . import case_of as _case_of  # noqa: E402  (shared by every report)
 
 
 def _latest_by_variant(name):
-    paths = store.runs(name)
-    if not paths:
+    """variant -> the run of the catalogue's spec (report.catalogue_runs)."""
+    from . import catalogue_runs
+
+    out = catalogue_runs(name)
+    if not out:
         raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
-    out = {}
-    for p in paths:
-        ds = store.read(p)
-        out[ds.attrs.get("variant") or "base"] = ds
     return out
 
 

@@ -40,7 +40,6 @@ import tomllib
 
 import numpy as np
 
-from .. import store
 from ..catalogue import resolve_raw
 from . import pdf_pages, write_json
 
@@ -235,13 +234,11 @@ def analyse(ds) -> dict:
 def report(name: str, out_dir):
     import matplotlib.pyplot as plt
 
-    paths = store.runs(name)
-    if not paths:
+    from . import catalogue_runs
+
+    runs = catalogue_runs(name)
+    if not runs:
         raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
-    runs = {}
-    for p in paths:
-        ds = store.read(p)
-        runs[ds.attrs.get("variant") or "base"] = ds
     results = {v: analyse(ds) for v, ds in runs.items()}
     some = next(iter(runs.values()))
     main = _case_of(some).report.get("main_variant")

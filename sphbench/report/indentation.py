@@ -53,7 +53,6 @@ import tomllib
 
 import numpy as np
 
-from .. import store
 from ..catalogue import resolve_raw
 from ..physics.plasticity import von_mises
 from ..physics.schedule import displacement
@@ -221,13 +220,11 @@ def turn_time(sched):
 def report(name: str, out_dir):
     import matplotlib.pyplot as plt
 
-    paths = store.runs(name)
-    if not paths:
+    from . import catalogue_runs
+
+    runs = catalogue_runs(name)
+    if not runs:
         raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
-    runs = {}
-    for p in paths:
-        ds = store.read(p)
-        runs[ds.attrs.get("variant") or "base"] = ds
     res = {v: analyse(ds) for v, ds in runs.items()}
     order = sorted(res, key=lambda v: ({"elastic": 0, "plastic": 1, "plastic_text": 2, "elastic_kernel": 3}.get(v, 4), v))
     pdf = out_dir / f"{name}.pdf"

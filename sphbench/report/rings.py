@@ -17,6 +17,9 @@ keys ``fracture_measure`` and ``fractured`` also at the top level, by variant):
     rebounded           the rings are apart (closest distance > 2h) at the last frame
     restitution         relative x-velocity of the rings' centres of mass after / before
     min_gap, contact_time (first and last frame within 2h)
+    stress_sweep        (when sweeps/rings_stress has runs) per variant, lists over the
+                        artificial-stress eps of fracture_measure, fracture_max,
+                        rebounded and restitution
 """
 from __future__ import annotations
 
@@ -90,13 +93,35 @@ def _snap_frames(r):
     return sorted({before, during, after, len(t) - 1})
 
 
+def stress_sweep(name: str) -> dict:
+    """The points of the case's sweeps that vary the artificial stress (sweeps/
+    rings_stress.toml), analysed: variant -> lists over eps, sorted."""
+    from . import current_runs, sweep_cases
+
+    rows = {}
+    for ds in current_runs(sweep_cases(name)).values():
+        a = _case_of(ds).physics.artificial_stress
+        if a is None:
+            continue
+        r = analyse(ds)
+        rows.setdefault(r["variant"], []).append((a.eps, r))
+    out = {}
+    for v, items in sorted(rows.items()):
+        items.sort(key=lambda e: e[0])
+        out[v] = {"eps": [e for e, _ in items],
+                  "fracture_measure": [r["fracture_measure"] for _, r in items],
+                  "fracture_max": [r["fracture_max"] for _, r in items],
+                  "rebounded": [r["rebounded"] for _, r in items],
+                  "restitution": [r["restitution"] for _, r in items]}
+    return out
+
+
 def report(name: str, out_dir):
     import matplotlib.pyplot as plt
 
-    from ..catalogue import load_all
-    from .collisions import current_runs
+    from . import catalogue_runs
 
-    by_var = {ds.attrs.get("variant") or "base": ds for ds in current_runs(load_all(name)).values()}
+    by_var = catalogue_runs(name)
     if not by_var:
         raise FileNotFoundError(f"no run of {name}: run `sphbench run {name}` first")
     res = {v: analyse(ds) for v, ds in sorted(by_var.items())}
@@ -140,9 +165,28 @@ def report(name: str, out_dir):
         fig.tight_layout()
         pages.savefig(fig)
         plt.close(fig)
+        sweep = stress_sweep(name)
+        if sweep:
+            fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+            for v, s in sweep.items():
+                axes[0].plot(s["eps"], s["fracture_measure"], "o-", label=f"{v}: at the end")
+                axes[0].plot(s["eps"], s["fracture_max"], "x:", label=f"{v}: largest over the run")
+                axes[1].plot(s["eps"], s["restitution"], "o-", label=v)
+            axes[0].set_ylabel("broken initial-neighbour pairs")
+            axes[1].set_ylabel("restitution (relative x-velocity out / in)")
+            for a in axes:
+                a.set_xlabel("artificial stress eps (n = 6)")
+                a.grid(alpha=0.3)
+                a.legend(fontsize=7)
+            fig.suptitle("sweeps/rings_stress: fracture against the artificial-stress coefficient", fontsize=9)
+            fig.tight_layout()
+            pages.savefig(fig)
+            plt.close(fig)
     public = {v: {k: val for k, val in r.items() if not k.startswith("_")} for v, r in res.items()}
     out = {"fracture_measure": {v: r["fracture_measure"] for v, r in public.items()},
            "fractured": {v: r["fractured"] for v, r in public.items()},
            "variants": public}
+    if sweep:
+        out["stress_sweep"] = sweep
     js = write_json(out_dir / f"{name}.json", out)
     return pdf, js

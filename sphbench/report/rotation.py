@@ -136,7 +136,7 @@ def _latest_by_variant(name):
     """The run of each catalogue variant as specified now that ran to its end or
     stopped unstable (collisions.current_runs)."""
     from ..catalogue import load_all
-    from .collisions import current_runs
+    from . import current_runs
 
     return {ds.attrs.get("variant") or "base": ds for ds in current_runs(load_all(name)).values()}
 

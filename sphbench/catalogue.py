@@ -174,8 +174,20 @@ def spec_dict(case: Case) -> dict:
     return case.model_dump(mode="json", exclude_none=True)
 
 
+# Interaction fields read only when mode = "contact" (spec.Interaction)
+CONTACT_ONLY = ("R_contact", "stiffness", "mu", "stick_fraction", "zone_weight", "damping", "zones")
+
+
 def spec_hash(case: Case) -> str:
-    text = json.dumps(spec_dict(case), sort_keys=True, separators=(",", ":"))
+    """Hash of everything that can change a run: the resolved spec, without the
+    contact parameters of interactions that are not contacts (they are never read,
+    so a changed default of one does not make a kernel-bonded case new)."""
+    d = spec_dict(case)
+    for it in d.get("interactions", []):
+        if it.get("mode") != "contact":
+            for k in CONTACT_ONLY:
+                it.pop(k, None)
+    text = json.dumps(d, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

@@ -16,16 +16,36 @@ def run_id(case: Case) -> str:
 
 
 def existing(case: Case) -> Path | None:
-    """A complete run of exactly this spec made by the current engine, if any."""
+    """A complete run of exactly this spec made by the current engine, if any: the
+    run folder of its id, or else a run of the same variant whose stored spec, read
+    with the current models, has the same hash (a run made before a spec field was
+    added with a default that leaves behaviour as it was)."""
+    import tomllib
+
+    import xarray as xr
+
+    from .catalogue import resolve_raw
     from .stack import GENERATOR_VERSION
 
-    p = store.run_dir(case.name, run_id(case)) / "run.nc"
-    if p.exists():
-        import xarray as xr
+    want = spec_hash(case)
 
+    def ok(p, rehash):
         with xr.open_dataset(p, engine="h5netcdf") as ds:
-            if ds.attrs.get("status") == "complete" and str(ds.attrs.get("engine_version")) == GENERATOR_VERSION:
-                return p
+            if ds.attrs.get("status") != "complete" or str(ds.attrs.get("engine_version")) != GENERATOR_VERSION:
+                return False
+            if not rehash:
+                return True
+            try:
+                return spec_hash(resolve_raw(tomllib.loads(ds.attrs["spec"]), str(p))) == want
+            except Exception:  # noqa: BLE001 - a spec the current models reject is not this one
+                return False
+
+    p = store.run_dir(case.name, run_id(case)) / "run.nc"
+    if p.exists() and ok(p, False):
+        return p
+    for q in reversed(store.runs(case.name, case.variant)):
+        if q != p and ok(q, True):
+            return q
     return None
 
 

@@ -161,7 +161,7 @@ class Interaction(Strict):
     bodies: tuple[str, str]
     mode: Literal["kernel", "contact", "none"]
     R_contact: float = Field(1.0, gt=0, description="contact distance: normal half-depth of the interaction zone (case length units)")
-    stiffness: float = Field(1.0, gt=0, description="penalty stiffness in units of E* dx^(d-2), E* = 2 E1 E2 / (E1 + E2)")
+    stiffness: float = Field(0.3, gt=0, description="penalty stiffness in units of E* dx^(d-2), E* = 2 E1 E2 / (E1 + E2); 0.3 by default (physics/contact.py says why)")
     mu: float = Field(0.0, ge=0, description="Coulomb friction coefficient")
     stick_fraction: float = Field(0.5, gt=0, description="friction regularisation: a pair's friction never exceeds the "
                                   "force removing this fraction of its tangential slip in one step (1e30: pure Coulomb)")

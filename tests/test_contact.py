@@ -368,7 +368,7 @@ def test_sweep_expansion_and_validation(tmp_path, monkeypatch):
     assert [p for p in pts if p.name == "kernel_only"][0].case.interactions[0].mode == "kernel"
     raw, pts = sweep.expand("sliding_block")
     assert [p.case.interactions[0].mu for p in pts[:5]] == [0.1, 0.2, 0.4, 0.6, 0.8]
-    assert {p.name for p in pts[5:]} == {"pure_coulomb", "uniform_zone", "soft", "stiff", "tall_block", "both_zones"}
+    assert {p.name for p in pts[5:]} == {"pure_coulomb", "uniform_zone", "soft", "stiff", "stiff3", "tall_block", "both_zones"}
     # a bad point stops the whole sweep before anything runs, naming the point
     (tmp_path / "bad.toml").write_text('case = "sliding_block"\n[grid]\n"interactions.0.mu" = [0.2, -1.0]\n')
     monkeypatch.setattr(sweep, "SWEEPS", tmp_path)

@@ -26,21 +26,21 @@ def test_penalty_bounce_restitution_and_nothing_left_behind(tmp_path):
     from sphbench.report.contact import analyse_bounce
 
     out = {}
-    for v in ("penalty", "penalty_k0.3", "free_wall"):
+    for v in ("penalty", "penalty_k1", "free_wall"):
         res = run_case(resolve("penalty_bounce", v))
         assert res.status == "complete"
         out[v] = analyse_bounce(res.dataset)
     # the penalty contact never holds on to the ball: it comes back whole
     for v in out:
         assert out[v]["particles_left_behind"] == 0 and out[v]["separated"], v
-    # with k = E the ball's flat lattice facets are stopped abruptly and the energy
-    # left in its vibrations is lost to the artificial viscosity: restitution 0.87
-    # (below the 0.9); a softer contact, k = 0.3 E, bounces at >= 0.9 and
-    # lets the particles come to no less than 0.7 of R_contact
-    assert out["penalty"]["restitution"] > 0.85
-    assert out["penalty_k0.3"]["restitution"] >= 0.9
-    assert out["penalty_k0.3"]["min_gap"] > 0.7
-    assert out["penalty"]["min_gap"] > 0.9
+    # the default contact (k = 0.3 E) bounces at >= 0.9 (the target) and lets
+    # the particles come to no less than 0.7 of R_contact; with k = E the ball's flat
+    # lattice facets are stopped abruptly and the energy left in its vibrations is
+    # lost to the artificial viscosity: restitution 0.87, closest approach 0.97
+    assert out["penalty"]["restitution"] >= 0.9
+    assert out["penalty"]["min_gap"] > 0.7
+    assert 0.85 < out["penalty_k1"]["restitution"] < out["penalty"]["restitution"]
+    assert out["penalty_k1"]["min_gap"] > 0.9
     # two free bodies in contact: total linear momentum kept to round-off
     assert out["free_wall"]["momentum_drift"] < 1e-10
 

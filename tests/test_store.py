@@ -70,3 +70,14 @@ frames = 2
     run_case(resolve(str(spec), "a", {"time": {"steps": 8}}), force=True)  # a newer experiment
     assert int(catalogue_runs(str(spec))["a"].attrs["steps"]) == 4
     assert [int(ds.attrs["steps"]) for ds in specified_runs(str(spec))] == [4]
+
+
+def test_contact_parameters_of_a_kernel_interaction_do_not_change_the_hash():
+    """Contact parameters are read only by contacts: a kernel-bonded case keeps its
+    hash (and its stored runs) whatever they are; a contact case does not."""
+    from sphbench.catalogue import resolve, spec_hash
+
+    k = resolve("rubber_rings", "stress_n6")
+    assert spec_hash(k) == spec_hash(resolve("rubber_rings", "stress_n6", {"interactions": {"0": {"stiffness": 7.0}}}))
+    c = resolve("penalty_bounce", "penalty")
+    assert spec_hash(c) != spec_hash(resolve("penalty_bounce", "penalty", {"interactions": {"0": {"stiffness": 7.0}}}))

@@ -38,14 +38,20 @@ Interaction zone (4.3.3)
 Penalty force (4.2; its formula is lost in the thesis text)
     on b, along n_a:  F_n = k (R_contact - r.n) w(r.t),  k = stiffness E* dx^(d-2),
     E* = 2 E_a E_b / (E_a + E_b) (= E for one material), and -F_n on a.
-    k = E dx^(d-2) is the stiffness of one lattice cell of the material itself
-    (a square of side dx under uniaxial load), so the contact layer is as stiff as
-    the bodies and the time step the bulk needs also resolves the contact (the
-    contact frequency sqrt(k / m) is at most a few times c / dx). What it does
-    (A.6, penalty_bounce report): stiffness 0.2 / 0.3 / 1 / 3 gives restitution
-    0.95 / 0.93 / 0.87 / 0.85 and a closest approach of 0.60 / 0.72 / 0.98 / 1.07
-    spacings: a stiff contact stops the ball's flat lattice facets abruptly and
-    leaves energy in its vibrations, which the artificial viscosity takes.
+    E dx^(d-2) is the stiffness of one lattice cell of the material itself (a
+    square of side dx under uniaxial load); the default stiffness is 0.3 of it, a
+    contact layer softer than the bulk, as penalty methods in FE codes use (a
+    fraction of the element stiffness). What it does (A.6, the penalty_bounce
+    report, ball R 10 at 0.03c): stiffness 0.2 / 0.3 / 0.5 / 0.7 / 1 / 3 gives
+    restitution 0.95 / 0.93 / 0.90 / 0.88 / 0.87 / 0.85 and a closest approach of
+    0.60 / 0.71 / 0.85 / 0.92 / 0.97 / 1.07 spacings: a stiff contact stops the
+    ball's flat lattice facets within a step or two and leaves energy in
+    lattice-scale vibrations, which the artificial viscosity takes; a soft one
+    spreads the stop over more steps but lets the particles come closer. 0.3 keeps
+    the Appendix's bounce above 0.9 with the particles at least 0.7 dx apart. The
+    loss shrinks with resolution at any stiffness (k = E: 0.869 / 0.936 / 0.963 at
+    R = 10 / 20 / 40 dx, sweeps/penalty_bounce_resolution.toml). The contact
+    frequency sqrt(k / m) stays below c / dx, so the bulk's time step resolves it.
     w(s) = 1 - |s| / dx ("hat", default) sums to one over a row of surface
     particles dx apart, so a particle sliding along a flat surface feels the same
     normal force at any offset; the thesis's uniform zone (w = 1, "uniform")

@@ -548,7 +548,7 @@ def report_sliding(name: str, out_dir):
         fig, axs = plt.subplots(3, 1, figsize=(7.5, 10))
         pick = [r for r in main if r["mu"] == 0.4] + [r for r in alt if r["mu"] == 0.4]
         for r in pick:
-            lab = r["label"] or "default (stick 0.5, hat zone, k = E, auto zones)"
+            lab = r["label"] or "default (stick 0.5, hat zone, k = 0.3 E, auto zones)"
             axs[0].plot(r["_ts"], r["_N"], lw=0.7, label=lab[:50])
             axs[1].plot(r["_ts"], r["_vx"] / r["v0"], lw=0.7, label=lab[:50])
             axs[2].plot(r["_ts"], r["_vx"] / r["v0"], lw=0.7, label=lab[:50])

@@ -228,14 +228,19 @@ def report_bounce(name: str, out_dir):
             axs[1].legend(fontsize=7)
             axs[2].plot(k, [pen[v]["contact_time"] if pen[v]["contact_time"] is not None else np.nan for v in vs], "o-")
             axs[2].set_ylabel("contact time")
+            from ..spec import Interaction
+
+            k_default = Interaction.model_fields["stiffness"].default
             for a in axs:
+                a.axvline(k_default, color="0.5", lw=0.8, ls=":")
                 a.set_xscale("log")
                 a.set_xticks(k)
                 a.set_xticklabels([f"{kk:g}" for kk in k])
                 a.minorticks_off()
                 a.set_xlabel("stiffness (units of E dx^(d-2))")
                 a.grid(alpha=0.3)
-            fig.suptitle("Penalty stiffness: a softer contact lets the particles closer, is longer, and bounces better",
+            fig.suptitle("Penalty stiffness: a softer contact lets the particles closer, is longer, and bounces "
+                         f"better (dotted: the default, {k_default:g})",
                          fontsize=9)
             fig.tight_layout()
             pages.savefig(fig)

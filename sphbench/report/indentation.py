@@ -25,6 +25,12 @@ Definitions (per variant; ``indentation.json`` holds one object per variant name
                         (the external work) the radial return is also returning the
                         particles' step-to-step stress noise: eps_p then keeps growing
                         with no load on the block, and is no energy measure
+    energy_budget       over the cycle to full withdrawal: work_in_loading (= loading
+                        work), strain_energy_at_turn, net_work_to_withdrawal (=
+                        plastic_work), the strain and kinetic energy and the plastic
+                        dissipation at withdrawal, and excess = held + dissipated - net
+                        work: energy that no work put in (0 for an exact scheme,
+                        negative with viscous losses); excess_over_loading_work
     surface             over each lattice column, the highest block particle within
                         0.75 spacings of it (particles change places under the apex,
                         so the initial top row is not the surface)
@@ -160,6 +166,23 @@ def analyse(ds) -> dict:
     near = np.abs(cols - apex_x) <= sp
     h_z = surface(pos[fz, blk], cols, sp) - y_top
     h_end = surface(pos[-1, blk], cols, sp) - y_top
+    # energy budget over the cycle to full withdrawal: what the indenter put in (net
+    # work) against what the block holds (strain and kinetic energy) and what the
+    # plasticity took; a positive excess is energy the scheme made
+    se = ds["strain_energy"].values
+    ke = ds["kinetic_energy"].values
+    held = float(se[iz] + ke[iz])
+    taken = out.get("plastic_dissipation_at_withdrawal", 0.0)
+    out["energy_budget"] = {
+        "work_in_loading": w_load,
+        "strain_energy_at_turn": float(se[turn]),
+        "net_work_to_withdrawal": work,
+        "strain_energy_at_withdrawal": float(se[iz]),
+        "kinetic_energy_at_withdrawal": float(ke[iz]),
+        "plastic_dissipation_at_withdrawal": taken,
+        "excess": held + taken - work,
+        "excess_over_loading_work": (held + taken - work) / w_load if w_load > 0 else None,
+    }
     out["residual_depth"] = float(-np.nanmean(h_z[near]))
     out["residual_depth_time"] = float(t[fz])
     out["final_residual_depth"] = float(-np.nanmean(h_end[near]))

@@ -10,6 +10,11 @@ and for each other variant under ``variants``:
     profile_rms_error_kirsch the same against Kirsch's infinite plate
     surface_ratio            sigma_y of the centre-line particles nearest the hole edge
                              over the FEM value at their positions
+    profile_rms_error_fem_far  the same RMS over 1.5 R <= x <= 3 R only (clear of the
+                             surface layer, whose first particles carry most of the error)
+    frame_rms_error_fem_far_median  median over the averaged frames of that RMS taken
+                             frame by frame: how far each frame is from the static
+                             solution (stress waves from the start of the loading)
     scf_fem                  FEM sigma_y/sigma_inf at the hole edge
     particles
     sigma_inf_from_load      the SPH force on the top row over the width, a check only:
@@ -75,6 +80,11 @@ def analyse(ds) -> dict:
     s_kir = kirsch_centreline(xs, R)
     win = (xs >= R + h) & (xs <= 3 * R)
     rms_fem = float(np.sqrt(np.mean((s_sph[win] - s_fem[win]) ** 2)))
+    # away from the surface layer: 1.5 R <= x <= 3 R, time-averaged and frame by frame
+    far = (xs >= 1.5 * R) & (xs <= 3 * R)
+    rms_far = float(np.sqrt(np.mean((s_sph[far] - s_fem[far]) ** 2)))
+    far_p = (ax_ >= 1.5 * R) & (ax_ <= 3 * R)
+    per_frame = np.sqrt(np.mean((norm[last][:, line][:, far_p] - fem_at[far_p]) ** 2, axis=1))
     rms_kir = float(np.sqrt(np.mean((s_sph[win] - s_kir[win]) ** 2)))
     edge = np.argmin(xs)
     hey = heywood_kt(W, 2 * R)
@@ -94,6 +104,8 @@ def analyse(ds) -> dict:
         "profile_rms_error_fem": rms_fem,
         "profile_rms_error_kirsch": rms_kir,
         "surface_ratio": float(s_sph[edge] / s_fem[edge]),
+        "profile_rms_error_fem_far": rms_far,
+        "frame_rms_error_fem_far_median": float(np.median(per_frame)),
         "surface_position": float(xs[edge]),
         "scf_fem": float(fem.scf),
         "scf_kirsch": 3.0,

@@ -9,6 +9,9 @@ ratio against wall time and particle count. ``speed_error.json``:
         lists over the main series (cubic spline, CFL 0.3), finest last
     convergence_order
         slope of log(profile_rms_error_fem) against log(spacing) over that series
+    profile_rms_error_fem_far, frame_rms_error_fem_far_median, convergence_order_far
+        the error clear of the surface layer (1.5 R <= x <= 3 R), time-averaged and
+        frame by frame (report/plate_hole.py), and its order
     points
         every point of the sweep (other kernels and CFL numbers too), by name
     dynamic
@@ -59,6 +62,8 @@ def _points():
             "profile_rms_error_fem": a["profile_rms_error_fem"],
             "profile_rms_error_kirsch": a["profile_rms_error_kirsch"],
             "surface_ratio": a["surface_ratio"],
+            "profile_rms_error_fem_far": a["profile_rms_error_fem_far"],
+            "frame_rms_error_fem_far_median": a["frame_rms_error_fem_far_median"],
         }
     if not out:
         raise FileNotFoundError(f"sweep {SWEEP} has no complete point")
@@ -118,6 +123,10 @@ def report(name, out_dir):
         "profile_rms_error_fem": [p["profile_rms_error_fem"] for p in main],
         "surface_ratio": [p["surface_ratio"] for p in main],
         "convergence_order": convergence_order([p["spacing"] for p in main], [p["profile_rms_error_fem"] for p in main]),
+        "profile_rms_error_fem_far": [p["profile_rms_error_fem_far"] for p in main],
+        "frame_rms_error_fem_far_median": [p["frame_rms_error_fem_far_median"] for p in main],
+        "convergence_order_far": convergence_order([p["spacing"] for p in main],
+                                                   [p["profile_rms_error_fem_far"] for p in main]),
         "points": pts,
         "dynamic": _dynamic(),
     }
@@ -149,6 +158,22 @@ def report(name, out_dir):
             fig.tight_layout()
             pages.savefig(fig)
             plt.close(fig)
+        # where the error lives: the surface layer, the far field, and each frame
+        fig, ax = plt.subplots(figsize=(7.5, 4.5))
+        n = data["particles"]
+        ax.loglog(n, data["profile_rms_error_fem"], "o-", label="R + h <= x <= 3R (profile_rms_error_fem)")
+        ax.loglog(n, data["profile_rms_error_fem_far"], "s-", label="1.5R <= x <= 3R, time-averaged")
+        ax.loglog(n, data["frame_rms_error_fem_far_median"], "x:", label="1.5R <= x <= 3R, single frames (median)")
+        for x_, e_, r_ in zip(n, data["profile_rms_error_fem"], data["radius"]):
+            ax.annotate(f"R={r_:.0f}dx", (x_, e_), fontsize=6)
+        ax.set_xlabel("particles")
+        ax.set_ylabel(r"RMS of SPH - FEM, $\sigma_y/\sigma_\infty$")
+        ax.set_title("A.1 plate: the time-averaged error against what one frame is off by (stress waves)", fontsize=9)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        pages.savefig(fig)
+        plt.close(fig)
         dyn = data["dynamic"]
         if dyn and dyn.get("restitution_error"):
             fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))

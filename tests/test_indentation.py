@@ -89,10 +89,11 @@ def test_tiny_plastic_indentation_loads_and_unloads(tmp_path, monkeypatch):
 
 ELASTIC_CONTACT_XFAIL = pytest.mark.xfail(
     strict=True,
-    reason="measured with issue 3's penalty contact on this 9-particle indenter: the apex particle's two "
-           "corner normals push the two block particles under it together and up, and they stay in the "
-           "apex's zone through the withdrawal: 12% of the peak load left at depth 0 with the default "
-           "stiffness 0.3 (44% with 1.0, 0.3% with 0.1). The Appendix-size case unloads to 0")
+    reason="measured with issue 3's penalty contact on this 9-particle indenter (the catalogue's "
+           "stiffness 1.0): the apex particle's two corner normals push the two block particles under "
+           "it together and up, and they stay in the apex's zone through the withdrawal: 44% of the "
+           "peak load left at depth 0 (12% with stiffness 0.3, 0.3% with 0.1). The Appendix-size "
+           "case unloads to 0")
 
 
 @pytest.mark.parametrize("variant", [pytest.param("elastic", marks=ELASTIC_CONTACT_XFAIL), "plastic"])

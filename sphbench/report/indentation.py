@@ -31,6 +31,9 @@ Definitions (per variant; ``indentation.json`` holds one object per variant name
                         dissipation at withdrawal, and excess = held + dissipated - net
                         work: energy that no work put in (0 for an exact scheme,
                         negative with viscous losses); excess_over_loading_work
+    escaped_particles   block particles further than 2h outside the block's initial
+                        bounding box at the last frame (thrown out by the contact);
+                        escape_time: the first frame with one
     surface             over each lattice column, the highest block particle within
                         0.75 spacings of it (particles change places under the apex,
                         so the initial top row is not the surface)
@@ -161,6 +164,13 @@ def analyse(ds) -> dict:
         ep_z = ds["plastic_strain"].values[fz]
         out["plastic_dissipation_at_withdrawal"] = float(np.sum(np.where(blk, sy, 0.0) * ep_z * ds.mass.values
                                                              / ds.density.values[fz]))
+    # block particles thrown out of the block: further than the kernel support 2h
+    # outside its initial bounding box, at the last frame
+    lo, hi = x0[blk].min(axis=0) - 2.0 * case.h, x0[blk].max(axis=0) + 2.0 * case.h
+    outside = ((pos[:, blk] < lo) | (pos[:, blk] > hi)).any(axis=2)
+    out["escaped_particles"] = int(outside[-1].sum())
+    esc = np.flatnonzero(outside.any(axis=1))
+    out["escape_time"] = float(t[esc[0]]) if len(esc) else None
     y_top = float(x0[blk, 1].max())
     cols = x0[top, 0]
     near = np.abs(cols - apex_x) <= sp

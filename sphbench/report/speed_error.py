@@ -9,6 +9,8 @@ ratio against wall time and particle count. ``speed_error.json``:
         lists over the main series (cubic spline, CFL 0.3), finest last
     convergence_order
         slope of log(profile_rms_error_fem) against log(spacing) over that series
+    ramped
+        the same far-field measures for the points with the loading ramped up
     profile_rms_error_fem_far, frame_rms_error_fem_far_median, convergence_order_far
         the error clear of the surface layer (1.5 R <= x <= 3 R), time-averaged and
         frame by frame (report/plate_hole.py), and its order
@@ -55,6 +57,7 @@ def _points():
             "radius": a["hole_radius_spacings"],
             "kernel": spec.get("kernel", {}).get("kind", "cubic_spline"),
             "cfl": float(spec.get("time", {}).get("cfl", 0.3)),
+            "loading": "ramped" if any(c.get("schedule") for c in spec.get("conditions", [])) else "step",
             "particles": a["particles"],
             "steps": a["steps"],
             "wall_seconds": float(ds.attrs["wall_seconds"]),
@@ -114,8 +117,11 @@ def report(name, out_dir):
     import matplotlib.pyplot as plt
 
     pts = _points()
-    main = sorted((p for p in pts.values() if p["kernel"] == "cubic_spline" and abs(p["cfl"] - 0.3) < 1e-12),
-                  key=lambda p: -p["spacing"])
+    def is_main(p, loading="step"):
+        return p["kernel"] == "cubic_spline" and abs(p["cfl"] - 0.3) < 1e-12 and p["loading"] == loading
+
+    main = sorted((p for p in pts.values() if is_main(p)), key=lambda p: -p["spacing"])
+    ramped = sorted((p for p in pts.values() if is_main(p, "ramped")), key=lambda p: -p["spacing"])
     data = {
         "radius": [p["radius"] for p in main],
         "particles": [p["particles"] for p in main],
@@ -130,10 +136,20 @@ def report(name, out_dir):
         "points": pts,
         "dynamic": _dynamic(),
     }
+    if ramped:
+        data["ramped"] = {
+            "radius": [p["radius"] for p in ramped],
+            "profile_rms_error_fem": [p["profile_rms_error_fem"] for p in ramped],
+            "profile_rms_error_fem_far": [p["profile_rms_error_fem_far"] for p in ramped],
+            "frame_rms_error_fem_far_median": [p["frame_rms_error_fem_far_median"] for p in ramped],
+            "convergence_order_far": convergence_order([p["spacing"] for p in ramped],
+                                                       [p["profile_rms_error_fem_far"] for p in ramped]),
+        }
     pdf = out_dir / "speed_error.pdf"
     series = {}
     for nm, p in pts.items():
-        label = f"{'Wendland C2' if p['kernel'] == 'wendland_c2' else 'cubic spline'}, CFL {p['cfl']}"
+        label = (f"{'Wendland C2' if p['kernel'] == 'wendland_c2' else 'cubic spline'}, CFL {p['cfl']}"
+                 + (", ramped loading" if p["loading"] == "ramped" else ""))
         series.setdefault(label, []).append(p)
     with pdf_pages(pdf) as pages:
         for xkey, xlabel in (("wall_seconds", "wall time [s]"), ("particles", "particles")):
@@ -164,6 +180,10 @@ def report(name, out_dir):
         ax.loglog(n, data["profile_rms_error_fem"], "o-", label="R + h <= x <= 3R (profile_rms_error_fem)")
         ax.loglog(n, data["profile_rms_error_fem_far"], "s-", label="1.5R <= x <= 3R, time-averaged")
         ax.loglog(n, data["frame_rms_error_fem_far_median"], "x:", label="1.5R <= x <= 3R, single frames (median)")
+        if ramped:
+            nr = [p["particles"] for p in ramped]
+            ax.loglog(nr, data["ramped"]["profile_rms_error_fem_far"], "s--", label="ramped loading: 1.5R..3R, time-averaged")
+            ax.loglog(nr, data["ramped"]["frame_rms_error_fem_far_median"], "x--", label="ramped loading: single frames")
         for x_, e_, r_ in zip(n, data["profile_rms_error_fem"], data["radius"]):
             ax.annotate(f"R={r_:.0f}dx", (x_, e_), fontsize=6)
         ax.set_xlabel("particles")

@@ -56,4 +56,4 @@ def test_resolution_sweep_expands():
     assert {p.case.time.cfl for p in points} == {0.3, 0.15}
     ramped = [p for p in points if p.name.startswith("ramped")]
     assert [p.case.spacing for p in ramped] == [1.0, 0.5, 0.25]
-    assert all(c.schedule == [[0.0, 0.0], [100.0, 1.0]] for p in ramped for c in p.case.conditions)
+    assert all([list(s) for s in c.schedule] == [[0.0, 0.0], [100.0, 1.0]] for p in ramped for c in p.case.conditions)

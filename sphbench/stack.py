@@ -76,6 +76,12 @@ class Stack:
                 if a not in self.arrays:
                     self.arrays.append(a)
         self.needs_w = any(t.needs_w for t in self.terms)
+        # sigma/rho^2 and the terms' additions to the pass-2 pair tensor are symmetric
+        # unless a term says otherwise: then only t{a}{b} with a <= b is summed and the
+        # rest mirrored (the same values, fewer loads)
+        self.symmetric = all(t.keeps_sr2_symmetric for t in self.terms)
+        for t in self.terms:
+            t.symmetric_pair_tensor = self.symmetric
 
     # ------------------------------------------------------------ parameters
     def prm_values(self):
@@ -122,6 +128,7 @@ class Stack:
         dvec = "\n".join(f"d{a} = xi{a} - x[j, {a}]" for a in rng)
         r2 = " + ".join(f"d{a} * d{a}" for a in rng)
         grad = "\n".join(f"g{a} = gr * d{a}" for a in rng)
+        # q = r / h and (dW/dr) / r = wfac f'(q) / (h r), with 1/h and wfac/h taken once per call
         fw = f"fw = {f}(q)" if self.needs_w else ""
         pwfw = "pw[k, 1] = fw" if self.needs_w else ""
         xi = "\n".join(f"xi{a} = x[i, {a}]" for a in rng)
@@ -133,6 +140,8 @@ class Stack:
 def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
     n = x.shape[0]
     supp2 = 4.0 * h * h
+    inv_h = 1.0 / h
+    wfac_h = wfac / h
 {_ind(prm, 1)}    for i in prange(n):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
         dr = 0.0
@@ -143,9 +152,9 @@ def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
                 pw[k, 0] = 0.0
                 continue
             r = math.sqrt(r2)
-            q = r / h
+            q = r * inv_h
             dfw = {df}(q)
-{_ind(fw, 3)}            gr = wfac * dfw / (h * r)
+{_ind(fw, 3)}            gr = wfac_h * dfw / r
             pw[k, 0] = gr
 {_ind(pwfw, 3)}{_ind(grad, 3)}{_ind(chr(10).join(f"u{a} = v[j, {a}] - vi{a}" for a in rng), 3)}            vol = m[j] / rho[j]
 {_ind(chr(10).join(f"L{a}{b} += vol * u{a} * g{b}" for a in rng for b in rng), 3)}            dr -= m[j] * ({" + ".join(f"u{a} * g{a}" for a in rng)})
@@ -203,7 +212,12 @@ def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2{extra}):
 {_ind(code, 2)}{_ind(self._gather("update_sigma"), 2)}"""
 
         # ---------- pass 2: acceleration
-        tens = "\n".join(f"t{a}{b} = sr2i{a}{b} + sr2[j, {a}, {b}]" for a in rng for b in rng)
+        if self.symmetric:
+            tens = "\n".join(f"t{a}{b} = sr2i{a}{b} + sr2[j, {a}, {b}]" for a in rng for b in rng if a <= b)
+            mirror = "\n".join(f"t{a}{b} = t{b}{a}" for a in rng for b in rng if b < a)
+        else:
+            tens = "\n".join(f"t{a}{b} = sr2i{a}{b} + sr2[j, {a}, {b}]" for a in rng for b in rng)
+            mirror = ""
         p2 = f"""
 @njit(parallel=True, cache=True)
 def pass2(x, v, m, rho, cs, sr2, nstart, nidx, pw, h, wfac, prm, acc{extra}):
@@ -218,7 +232,7 @@ def pass2(x, v, m, rho, cs, sr2, nstart, nidx, pw, h, wfac, prm, acc{extra}):
             if gr == 0.0:
                 continue
 {_ind(dvec, 3)}            r2 = {r2}
-{_ind("fw = pw[k, 1]" if self.needs_w else "", 3)}{_ind(grad, 3)}{_ind(tens, 3)}{_ind(self._gather("pass2_pair"), 3)}            mj = m[j]
+{_ind("fw = pw[k, 1]" if self.needs_w else "", 3)}{_ind(grad, 3)}{_ind(tens, 3)}{_ind(self._gather("pass2_pair"), 3)}{_ind(mirror, 3)}            mj = m[j]
 {_ind(chr(10).join(f"a{a} += mj * (" + " + ".join(f"t{a}{b} * g{b}" for b in rng) + ")" for a in rng), 3)}{_ind(chr(10).join(f"acc[i, {a}] = a{a}" for a in rng), 2)}{_ind(self._gather("pass2_store"), 2)}"""
 
         # ---------- integration: kick, constraints, drift

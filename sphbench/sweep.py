@@ -128,6 +128,7 @@ def _run_point(case_json: str, threads: int, force: bool, sweep: str = "", point
 def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set=None,
               executor: Executor | None = None, echo=print, only: list[str] | None = None) -> Path:
     raw, points = expand(name, extra_set)
+    every = points
     if only:  # run a subset of the (all validated) points: names matching any glob pattern
         from fnmatch import fnmatchcase
 
@@ -157,7 +158,29 @@ def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set
     finally:
         if own:
             ex.shutdown()
+    if only:  # the summary keeps the rows of the points not run this time
+        results = {**_previous_rows(name, [p.name for p in every if p.name not in results]), **results}
+        points = [p for p in every if p.name in results]
     return write_summary(name, raw, points, results)
+
+
+def _previous_rows(name: str, wanted: list[str]) -> dict:
+    """Rows of the sweep's stored summary for these points (those it has)."""
+    from . import store
+
+    path = store.results_root() / "sweeps" / name / "summary.nc"
+    if not path.exists():
+        return {}
+    old = store.read(path)
+    have = [str(p) for p in old.point.values]
+    out = {}
+    for n in wanted:
+        if n in have:
+            k = have.index(n)
+            out[n] = {"status": str(old.status.values[k]), "path": str(old.run_path.values[k]),
+                      "steps": int(old.steps.values[k]), "wall_seconds": float(old.wall_seconds.values[k]),
+                      "message": str(old.message.values[k])}
+    return out
 
 
 def write_summary(name, raw, points, results) -> Path:

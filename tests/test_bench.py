@@ -57,3 +57,41 @@ def test_resolution_sweep_expands():
     ramped = [p for p in points if p.name.startswith("ramped")]
     assert [p.case.spacing for p in ramped] == [1.0, 0.5, 0.25]
     assert all([list(s) for s in c.schedule] == [[0.0, 0.0], [100.0, 1.0]] for p in ramped for c in p.case.conditions)
+
+
+def test_speed_error_report_writes_the_named_keys(tmp_path, monkeypatch):
+    """speed_error.json carries the issue's keys as lists over the main series, from
+    the sweep's runs (two coarse plate runs stand in for the sweep here)."""
+    from sphbench.catalogue import resolve
+    from sphbench.report import speed_error
+    from sphbench.runner import run_case
+
+    runs = []
+    for sp in (4.0, 2.0):
+        c = resolve("plate_hole", "corrected", {"spacing": sp, "time": {"t_end": 40.0}, "output": {"frames": 8}})
+        runs.append((f"spacing={sp}", run_case(c).dataset))
+    monkeypatch.setattr(speed_error, "_sweep_runs", lambda sweep: runs if sweep == speed_error.SWEEP else [])
+    pdf, js = speed_error.report("speed_error", tmp_path)
+    d = json.loads(js.read_text())
+    for k in ("radius", "particles", "wall_seconds", "profile_rms_error_fem", "surface_ratio"):
+        assert isinstance(d[k], list) and len(d[k]) == 2, k
+    assert d["radius"] == [2.5, 5.0] and d["particles"][1] > d["particles"][0]
+    assert isinstance(d["convergence_order"], float)
+    assert d["dynamic"] is None and pdf.stat().st_size > 1000
+
+
+def test_a_partial_sweep_keeps_the_other_points_in_its_summary(tmp_path, monkeypatch):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from sphbench import store, sweep
+
+    (tmp_path / "probe.toml").write_text('name = "probe"\ncase = "sliding_block"\n'
+                                         '[grid]\n"interactions.0.mu" = [0.2, 0.4]\n')
+    monkeypatch.setattr(sweep, "SWEEPS", tmp_path)
+    fake = {"status": "complete", "path": "p", "steps": 1, "wall_seconds": 0.1, "message": ""}
+    monkeypatch.setattr(sweep, "_run_point", lambda *a, **k: dict(fake))
+    with ThreadPoolExecutor(1) as ex:
+        sweep.run_sweep("probe", executor=ex, echo=lambda *a: None)
+        sweep.run_sweep("probe", executor=ex, echo=lambda *a: None, only=["*0.4*"])
+    summ = store.read(store.results_root() / "sweeps" / "probe" / "summary.nc")
+    assert [str(p) for p in summ.point.values] == ["mu=0.2", "mu=0.4"]

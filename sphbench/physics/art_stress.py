@@ -37,14 +37,36 @@ for a in range(3):
     def pass2_pair(self, d):
         if self.integer_n:
             # a whole-number exponent (4 and 6 in the literature) is written into the
-            # code, where it compiles to a few multiplications instead of pow()
-            lines = [f"fn = (fw * P_inv_wdx) ** {self.integer_n}"]
+            # code as a chain of multiplications (by squaring), not a call of pow()
+            lines = ["fq = fw * P_inv_wdx"] + _power_lines("fq", self.integer_n, "fn")
         else:
             lines = ["fn = (fw * P_inv_wdx) ** P_n"]
         for a in range(d):
             for b in range(d):
+                if self.symmetric_pair_tensor and b < a:
+                    continue  # R is symmetric: the stack mirrors t{a}{b}
                 lines.append(f"t{a}{b} += fn * (R[i, {a}, {b}] + R[j, {a}, {b}])")
         return "\n".join(lines)
+
+
+def _power_lines(x: str, n: int, out: str) -> list[str]:
+    """Source computing out = x**n (n >= 1) by repeated squaring."""
+    lines, base, acc, k = [], x, None, n
+    step = 0
+    while k:
+        if k & 1:
+            if acc is None:
+                lines.append(f"{out} = {base}")
+                acc = out
+            else:
+                lines.append(f"{out} = {out} * {base}")
+        k >>= 1
+        if k:
+            nxt = f"{x}_p{step}"
+            lines.append(f"{nxt} = {base} * {base}")
+            base = nxt
+            step += 1
+    return lines
 
 
 def build(case):

@@ -12,6 +12,8 @@ Insertion points, in step order:
     update_sigma                             per particle, after sigma (and sr2) are set
     pass2_init / pass2_pair / pass2_store    acceleration pass; pass2_pair may add to
                                              the pair tensor t{a}{b} or to acc a{a}
+                                             (with symmetric_pair_tensor set, only
+                                             to t{a}{b} with a <= b)
     step                                     inside the time loop, after pass2, before
                                              integration (e.g. contact forces)
     accel                                    per particle acceleration additions in the
@@ -30,6 +32,11 @@ class Term:
     needs_w: bool = False  # the pair loops need the kernel value fw (W = wfac * fw)
     imports: str = ""
     stored: tuple[str, ...] = ()  # (n,) arrays of ``arrays`` written to every frame as (time, particle) variables
+    # False when the term makes sr2 (hence the pass-2 pair tensor) non-symmetric
+    keeps_sr2_symmetric: bool = True
+    # set by the stack before it asks for snippets: the pair tensor is symmetric, so
+    # pass2_pair need only add to t{a}{b} with a <= b (the stack mirrors the rest)
+    symmetric_pair_tensor: bool = False
 
     def pass1_init(self, d):
         return ""

@@ -79,7 +79,7 @@ def build(case):
     if not gc:
         return None
     if gc == "momentum":
-        t = GradientCorrection("gradient_correction_momentum", arrays=("Bc",))
+        t = GradientCorrection("gradient_correction_momentum", arrays=("Bc",), keeps_sr2_symmetric=False)
         t.momentum = True
         return t
     t = GradientCorrection("gradient_correction")

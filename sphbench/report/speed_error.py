@@ -1,7 +1,7 @@
 """Speed against error (issue 7): the plate-hole resolution sweep.
 
-Reads ``results/sweeps/plate_hole_resolution/summary.nc`` (written by
-``sphbench sweep plate_hole_resolution``), measures every point with the plate-hole
+Reads the runs of the points of ``sphbench sweep plate_hole_resolution`` (each
+matched by its spec, as the catalogue gives it now), measures every point with the plate-hole
 analysis, and plots the profile error against the FEM reference and the hole-edge
 ratio against wall time and particle count. ``speed_error.json``:
 
@@ -25,29 +25,34 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import store
 from . import pdf_pages, write_json
 
 SWEEP = "plate_hole_resolution"
 DYNAMIC = "penalty_bounce_resolution"
 
 
-def _points():
-    import xarray as xr
+def _sweep_runs(sweep: str) -> list:
+    """(point name, dataset) for every point of the sweep with a complete run of its
+    spec as the catalogue gives it now (report.current_runs), in the sweep's order."""
+    from ..catalogue import spec_hash
+    from ..sweep import expand
+    from . import current_runs
 
-    path = store.results_root() / "sweeps" / SWEEP / "summary.nc"
-    if not path.exists():
-        raise FileNotFoundError(f"no sweep summary at {path}: run `sphbench sweep {SWEEP}` first")
-    summ = store.read(path)
+    _, points = expand(sweep)
+    cur = current_runs([p.case for p in points])
+    out = []
+    for p in points:
+        ds = cur.get(spec_hash(p.case))
+        if ds is not None and ds.attrs.get("status") == "complete":
+            out.append((p.name, ds))
+    return out
+
+
+def _points():
     out = {}
     from .plate_hole import analyse
 
-    for k, name in enumerate(summ.point.values):
-        st = str(summ.status.values[k])
-        run = str(summ.run_path.values[k])
-        if st not in ("complete", "reused") or not run:
-            continue
-        ds = store.read(run)
+    for name, ds in _sweep_runs(SWEEP):
         a = analyse(ds)
         import tomllib
 
@@ -69,23 +74,19 @@ def _points():
             "frame_rms_error_fem_far_median": a["frame_rms_error_fem_far_median"],
         }
     if not out:
-        raise FileNotFoundError(f"sweep {SWEEP} has no complete point")
+        raise FileNotFoundError(f"sweep {SWEEP} has no complete point: run `sphbench sweep {SWEEP}` first")
     return out
 
 
 def _dynamic():
     """Restitution against resolution, or None when the sweep was not run."""
-    path = store.results_root() / "sweeps" / DYNAMIC / "summary.nc"
-    if not path.exists():
-        return None
     from .contact import analyse_bounce
 
-    summ = store.read(path)
+    runs = _sweep_runs(DYNAMIC)
+    if not runs:
+        return None
     rows = []
-    for k in range(summ.sizes["point"]):
-        if str(summ.status.values[k]) not in ("complete", "reused"):
-            continue
-        ds = store.read(str(summ.run_path.values[k]))
+    for _, ds in runs:
         a = analyse_bounce(ds)
         rows.append({"spacing": float(ds.attrs["spacing"]), "particles": a["particles"],
                      "radius": 10.0 / float(ds.attrs["spacing"]), "wall_seconds": float(ds.attrs["wall_seconds"]),

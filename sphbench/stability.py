@@ -211,6 +211,8 @@ SUITE: list[SuiteCase] = [
               lambda: resolve("linear_momentum", "u0.0001c")),
     SuiteCase("rings_uncorrected", "A.5 rubber rings at +-0.1 without artificial stress",
               lambda: resolve("rubber_rings", "stress_off")),
+    SuiteCase("rings_corrected", "A.5 rubber rings at +-0.1 with artificial stress n 6, eps 0.4",
+              lambda: resolve("rubber_rings", "stress_n6_eps04")),
     SuiteCase("rings_half_speed_uncorrected", "A.5 rings at +-0.05 without artificial stress",
               lambda: resolve("rubber_rings", "half_speed_stress_off")),
     SuiteCase("rings_half_speed_corrected", "A.5 rings at +-0.05 with artificial stress n 6",

@@ -41,7 +41,7 @@ import numpy as np
 
 from .. import measures
 from ..reference.analytic import elastic_collision_1d
-from . import current_runs, pdf_pages, write_json
+from . import current_runs, pdf_pages, warn_engine, write_json
 
 
 from . import case_of as _case_of  # noqa: E402  (shared by every report)
@@ -201,6 +201,8 @@ def _specified(name: str) -> list:
 def collect(name: str) -> list[dict]:
     """The runs of the case's current variants and sweep points, analysed."""
     latest = current_runs(_specified(name))
+    warn_engine(name, {f"{ds.attrs.get('variant') or ds.attrs.get('sweep_point') or 'base'}": ds
+                       for ds in latest.values()})
     recs = []
     for ds in latest.values():
         recs.extend(analyse(ds))

@@ -365,6 +365,27 @@ def report(name: str, out_dir):
                     ax.tick_params(labelsize=6)
             pages.savefig(fig)
             plt.close(fig)
+        # energy budget to full withdrawal
+        parts = (("work_in_loading", "work in (loading)"), ("net_work_to_withdrawal", "net work in (cycle)"),
+                 ("strain_energy_at_withdrawal", "strain energy held"),
+                 ("kinetic_energy_at_withdrawal", "kinetic energy held"),
+                 ("plastic_dissipation_at_withdrawal", "plastic dissipation"), ("excess", "excess (made)"))
+        fig, ax = plt.subplots(figsize=(10, 4))
+        wdt = 0.8 / len(parts)
+        xs_ = np.arange(len(order))
+        for k, (key, lab) in enumerate(parts):
+            ax.bar(xs_ + (k - len(parts) / 2 + 0.5) * wdt, [res[v]["energy_budget"][key] for v in order], wdt, label=lab)
+        ax.set_xticks(xs_)
+        ax.set_xticklabels([f"{v}\n({res[v]['escaped_particles']} escaped)" for v in order], fontsize=7)
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_ylabel("energy (per unit depth)")
+        ax.set_title("Energy budget at full withdrawal: excess = held + dissipated - net work in "
+                     "(0 for an exact scheme)", fontsize=9)
+        ax.legend(fontsize=7, ncol=3)
+        ax.grid(alpha=0.3, axis="y")
+        fig.tight_layout()
+        pages.savefig(fig)
+        plt.close(fig)
     public = {v: {k: val for k, val in res[v].items() if not k.startswith("_")} for v in order}
     js = write_json(out_dir / f"{name}.json", public)
     return pdf, js

@@ -173,7 +173,9 @@ def sweep(name: str = typer.Argument(..., help="sweep name (catalogue/sweeps/NAM
 @app.command()
 def report(cases: Optional[List[str]] = typer.Argument(None, help="cases to report (default: every case with runs)"),
            out: Path = typer.Option(Path("reports"), "--out", help="folder for the PDFs and JSON")):
-    """Write reports/<case>.pdf and reports/<case>.json from the latest complete runs."""
+    """Write reports/<case>.pdf and reports/<case>.json from the runs of the catalogue's
+    specs (and of the case's sweeps); a run made with --set stands in, with a warning, only
+    for a variant that has no run of its own."""
     from .report import REPORTS, report_case
 
     names = cases or [n for n in REPORTS if _has_runs(n)]

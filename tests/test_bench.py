@@ -55,7 +55,7 @@ def test_resolution_sweep_expands():
     assert kinds["wendland,spacing=1.0"] == "wendland_c2" and kinds["spacing=1.0"] == "cubic_spline"
     assert {p.case.time.cfl for p in points} == {0.3, 0.15}
     ramped = [p for p in points if p.name.startswith("ramped")]
-    assert [p.case.spacing for p in ramped] == [1.0, 0.5, 0.25]
+    assert [p.case.spacing for p in ramped] == [1.0, 0.5, 0.25, 0.125]
     assert all([list(s) for s in c.schedule] == [[0.0, 0.0], [100.0, 1.0]] for p in ramped for c in p.case.conditions)
 
 

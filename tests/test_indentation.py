@@ -90,13 +90,16 @@ def test_tiny_plastic_indentation_loads_and_unloads(tmp_path, monkeypatch):
 ELASTIC_CONTACT_XFAIL = pytest.mark.xfail(
     strict=True,
     reason="measured with issue 3's penalty contact on this 9-particle indenter (the catalogue's "
-           "stiffness 1.0): the apex particle's two corner normals push the two block particles under "
-           "it together and up, and they stay in the apex's zone through the withdrawal: 44% of the "
-           "peak load left at depth 0 (12% with stiffness 0.3, 0.3% with 0.1). The Appendix-size "
-           "case unloads to 0")
+           "stiffness 1.0), with the thesis's scheme: every indenter particle counts as a corner and "
+           "keeps its own normal, the apex's pointing straight down; during the withdrawal the two "
+           "block particles under it close up (0.01 apart at t = 9000) and stay in the apex's zone: "
+           "44% of the peak load left at depth 0 (12% with stiffness 0.3). With the kernel gradient "
+           "correction (elastic_corrected, tested below) the block unloads (0.2%), and the "
+           "Appendix-size case unloads to 0 either way")
 
 
-@pytest.mark.parametrize("variant", [pytest.param("elastic", marks=ELASTIC_CONTACT_XFAIL), "plastic"])
+@pytest.mark.parametrize("variant", [pytest.param("elastic", marks=ELASTIC_CONTACT_XFAIL), "elastic_corrected",
+                                     "plastic"])
 def test_tiny_contact_indentation_unloads(variant, tmp_path):
     """Penalty contact (issue 3) at the Appendix's speed: the indenter leaves the
     block by full withdrawal; the plastic block keeps a dent."""
@@ -112,6 +115,8 @@ def test_tiny_contact_indentation_unloads(variant, tmp_path):
     assert r["peak_load"] > 0
     assert abs(r["residual_load_ratio"]) <= 0.02  # no residual contact at full withdrawal
     assert r["final_load"] == 0.0  # and none after it
+    if variant == "elastic_corrected":
+        assert abs(r["residual_depth"]) < 0.05  # and springs back: no dent
     if variant == "plastic":
         assert r["max_von_mises_over_yield"] <= 1.0 + 1e-6
         assert r["residual_depth"] > 0.1  # a permanent dent (0.29 of a 0.6 indentation)

@@ -209,3 +209,18 @@ def pdf_pages(path: Path):
     from matplotlib.backends.backend_pdf import PdfPages
 
     return PdfPages(path)
+
+
+def finish_page(pages, fig, axes, xlabel: str, title: str, fontsize: int = 9) -> None:
+    """The common end of a page of line plots: x label, grid and legend on each axes,
+    a title, tight layout, saved to the PDF and closed."""
+    import matplotlib.pyplot as plt
+
+    for a in np.atleast_1d(axes).ravel():
+        a.set_xlabel(xlabel)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    fig.suptitle(title, fontsize=fontsize)
+    fig.tight_layout()
+    pages.savefig(fig)
+    plt.close(fig)

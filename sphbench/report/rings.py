@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import measures
 from ..catalogue import resolve_raw
-from . import pdf_pages, write_json
+from . import finish_page, pdf_pages, write_json
 
 
 from . import case_of as _case_of  # noqa: E402  (shared by every report)
@@ -157,14 +157,7 @@ def report(name: str, out_dir):
         axes[0].set_ylabel("broken initial-neighbour pairs (beyond 2h)")
         axes[1].set_ylabel("closest A-B distance")
         axes[1].set_yscale("log")
-        for a in axes:
-            a.set_xlabel("time")
-            a.grid(alpha=0.3)
-            a.legend(fontsize=7)
-        fig.suptitle("Fracture measure and contact, artificial stress off / on", fontsize=9)
-        fig.tight_layout()
-        pages.savefig(fig)
-        plt.close(fig)
+        finish_page(pages, fig, axes, "time", "Fracture measure and contact, artificial stress off / on")
         sweep = stress_sweep(name)
         if sweep:
             fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -174,14 +167,8 @@ def report(name: str, out_dir):
                 axes[1].plot(s["eps"], s["restitution"], "o-", label=v)
             axes[0].set_ylabel("broken initial-neighbour pairs")
             axes[1].set_ylabel("restitution (relative x-velocity out / in)")
-            for a in axes:
-                a.set_xlabel("artificial stress eps (n = 6)")
-                a.grid(alpha=0.3)
-                a.legend(fontsize=7)
-            fig.suptitle("sweeps/rings_stress: fracture against the artificial-stress coefficient", fontsize=9)
-            fig.tight_layout()
-            pages.savefig(fig)
-            plt.close(fig)
+            finish_page(pages, fig, axes, "artificial stress eps (n = 6)",
+                        "sweeps/rings_stress: fracture against the artificial-stress coefficient")
     public = {v: {k: val for k, val in r.items() if not k.startswith("_")} for v, r in res.items()}
     out = {"fracture_measure": {v: r["fracture_measure"] for v, r in public.items()},
            "fractured": {v: r["fractured"] for v, r in public.items()},

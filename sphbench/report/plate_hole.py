@@ -15,6 +15,8 @@ and for each other variant under ``variants``:
     frame_rms_error_fem_far_median  median over the averaged frames of that RMS taken
                              frame by frame: how far each frame is from the static
                              solution (stress waves from the start of the loading)
+    profile_roughness_far    RMS second difference / 4 of the averaged profile over
+                             1.5 R <= x <= 3 R: the amplitude of particle-scale noise
     scf_fem                  FEM sigma_y/sigma_inf at the hole edge
     particles
     sigma_inf_from_load      the SPH force on the top row over the width, a check only:
@@ -85,6 +87,10 @@ def analyse(ds) -> dict:
     rms_far = float(np.sqrt(np.mean((s_sph[far] - s_fem[far]) ** 2)))
     far_p = (ax_ >= 1.5 * R) & (ax_ <= 3 * R)
     per_frame = np.sqrt(np.mean((norm[last][:, line][:, far_p] - fem_at[far_p]) ** 2, axis=1))
+    # particle-scale roughness of the averaged profile there: RMS second difference / 4
+    # (the amplitude of a +-a alternation from one particle to the next)
+    sf = s_sph[far]
+    rough = float(np.sqrt(np.mean((sf[2:] - 2.0 * sf[1:-1] + sf[:-2]) ** 2)) / 4.0) if len(sf) > 2 else None
     rms_kir = float(np.sqrt(np.mean((s_sph[win] - s_kir[win]) ** 2)))
     edge = np.argmin(xs)
     hey = heywood_kt(W, 2 * R)
@@ -106,6 +112,7 @@ def analyse(ds) -> dict:
         "surface_ratio": float(s_sph[edge] / s_fem[edge]),
         "profile_rms_error_fem_far": rms_far,
         "frame_rms_error_fem_far_median": float(np.median(per_frame)),
+        "profile_roughness_far": rough,
         "surface_position": float(xs[edge]),
         "scf_fem": float(fem.scf),
         "scf_kirsch": 3.0,

@@ -10,7 +10,8 @@ ratio against wall time and particle count. ``speed_error.json``:
     convergence_order
         slope of log(profile_rms_error_fem) against log(spacing) over that series
     ramped
-        the same far-field measures for the points with the loading ramped up
+        the same far-field measures for the points with the loading ramped up, and
+        profile_roughness_far (the amplitude of particle-scale noise, report/plate_hole.py)
     profile_rms_error_fem_far, frame_rms_error_fem_far_median, convergence_order_far
         the error clear of the surface layer (1.5 R <= x <= 3 R), time-averaged and
         frame by frame (report/plate_hole.py), and its order
@@ -72,6 +73,7 @@ def _points():
             "surface_ratio": a["surface_ratio"],
             "profile_rms_error_fem_far": a["profile_rms_error_fem_far"],
             "frame_rms_error_fem_far_median": a["frame_rms_error_fem_far_median"],
+            "profile_roughness_far": a["profile_roughness_far"],
         }
     if not out:
         raise FileNotFoundError(f"sweep {SWEEP} has no complete point: run `sphbench sweep {SWEEP}` first")
@@ -143,6 +145,7 @@ def report(name, out_dir):
             "profile_rms_error_fem": [p["profile_rms_error_fem"] for p in ramped],
             "profile_rms_error_fem_far": [p["profile_rms_error_fem_far"] for p in ramped],
             "frame_rms_error_fem_far_median": [p["frame_rms_error_fem_far_median"] for p in ramped],
+            "profile_roughness_far": [p["profile_roughness_far"] for p in ramped],
             "convergence_order_far": convergence_order([p["spacing"] for p in ramped],
                                                        [p["profile_rms_error_fem_far"] for p in ramped]),
         }
@@ -185,6 +188,7 @@ def report(name, out_dir):
             nr = [p["particles"] for p in ramped]
             ax.loglog(nr, data["ramped"]["profile_rms_error_fem_far"], "s--", label="ramped loading: 1.5R..3R, time-averaged")
             ax.loglog(nr, data["ramped"]["frame_rms_error_fem_far_median"], "x--", label="ramped loading: single frames")
+            ax.loglog(nr, data["ramped"]["profile_roughness_far"], "d:", label="ramped loading: particle-scale roughness")
         for x_, e_, r_ in zip(n, data["profile_rms_error_fem"], data["radius"]):
             ax.annotate(f"R={r_:.0f}dx", (x_, e_), fontsize=6)
         ax.set_xlabel("particles")

@@ -1,6 +1,7 @@
 """Run cases by name: variants, run ids, reuse of complete results, progress."""
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import Callable
@@ -15,36 +16,41 @@ def run_id(case: Case) -> str:
     return f"{case.variant or 'base'}-{spec_hash(case)[:10]}"
 
 
-def existing(case: Case) -> Path | None:
-    """A complete run of exactly this spec made by the current engine, if any: the
-    run folder of its id, or else a run of the same variant whose stored spec, read
-    with the current models, has the same hash (a run made before a spec field was
-    added with a default that leaves behaviour as it was)."""
+def stored_spec_hash(path: Path) -> str | None:
+    """The spec hash of a stored run's spec, read back with the current spec models
+    (None when they reject it): a field added later with a default that leaves
+    behaviour as it was does not change it."""
+    try:
+        return _rehash(store.run_attrs(path)["spec"])
+    except Exception:  # noqa: BLE001 - a spec the current models reject matches nothing
+        return None
+
+
+@functools.lru_cache(maxsize=4096)
+def _rehash(spec_text: str) -> str:
     import tomllib
 
-    import xarray as xr
-
     from .catalogue import resolve_raw
+
+    return spec_hash(resolve_raw(tomllib.loads(spec_text), "run.nc"))
+
+
+def existing(case: Case) -> Path | None:
+    """A complete run of exactly this spec made by the current engine, if any: the
+    run folder of its id, or else a run of the same variant whose stored spec has
+    the same hash (stored_spec_hash)."""
     from .stack import GENERATOR_VERSION
 
-    want = spec_hash(case)
-
-    def ok(p, rehash):
-        with xr.open_dataset(p, engine="h5netcdf") as ds:
-            if ds.attrs.get("status") != "complete" or str(ds.attrs.get("engine_version")) != GENERATOR_VERSION:
-                return False
-            if not rehash:
-                return True
-            try:
-                return spec_hash(resolve_raw(tomllib.loads(ds.attrs["spec"]), str(p))) == want
-            except Exception:  # noqa: BLE001 - a spec the current models reject is not this one
-                return False
+    def current(p):
+        a = store.run_attrs(p)
+        return a.get("status") == "complete" and str(a.get("engine_version")) == GENERATOR_VERSION
 
     p = store.run_dir(case.name, run_id(case)) / "run.nc"
-    if p.exists() and ok(p, False):
+    if p.exists() and current(p):
         return p
+    want = spec_hash(case)
     for q in reversed(store.runs(case.name, case.variant)):
-        if q != p and ok(q, True):
+        if q != p and current(q) and stored_spec_hash(q) == want:
             return q
     return None
 

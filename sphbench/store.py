@@ -21,6 +21,8 @@ Dataset schema:
 """
 from __future__ import annotations
 
+import functools
+
 import json
 import os
 from pathlib import Path
@@ -95,9 +97,9 @@ def runs(case: str, variant: str | None = "*", status: str | None = "complete") 
     out = []
     for p in sorted(root.glob("*/run.nc"), key=lambda p: p.stat().st_mtime):
         if variant != "*" or status is not None:
-            with xr.open_dataset(p, engine="h5netcdf") as ds:
-                v = ds.attrs.get("variant", "") or None
-                st = ds.attrs.get("status")
+            a = run_attrs(p)
+            v = a.get("variant", "") or None
+            st = a.get("status")
             if variant != "*" and v != variant:
                 continue
             if status is not None and st != status:
@@ -109,3 +111,17 @@ def runs(case: str, variant: str | None = "*", status: str | None = "complete") 
 def latest(case: str, variant: str | None = "*") -> Path | None:
     r = runs(case, variant)
     return r[-1] if r else None
+
+
+def run_attrs(path: Path) -> dict:
+    """The attributes of a stored run (status, engine_version, spec, ...), read once
+    per file version: cached on (path, modification time, size), so the reports and
+    the reuse check that scan every run of a case do not reopen unchanged files."""
+    st = Path(path).stat()
+    return dict(_run_attrs(str(path), st.st_mtime_ns, st.st_size))
+
+
+@functools.lru_cache(maxsize=4096)
+def _run_attrs(path: str, mtime_ns: int, size: int) -> tuple:
+    with xr.open_dataset(path, engine="h5netcdf") as ds:
+        return tuple(ds.attrs.items())

@@ -9,14 +9,7 @@ from sphbench.report import collisions, rings, rotation
 from sphbench.runner import run_case
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    import numba
-
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 def _ds(case):

@@ -15,16 +15,7 @@ from sphbench.scene import build_scene
 H = 1.5
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    """Scene tests run on one thread: the machines they run on are shared, and a
-    parallel region per loop waits for every thread at each step."""
-    import numba
-
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 def _lattice_square(n):

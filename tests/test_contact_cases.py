@@ -11,14 +11,7 @@ from sphbench.report import report_case
 from sphbench.runner import run_case
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    import numba
-
-    n = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.mark.slow

@@ -66,24 +66,19 @@ def current_runs(cases) -> dict:
     has the case's spec hash: a field added to the models later with a default (that
     leaves behaviour as it was) does not orphan the runs made before it; a run of an
     older or different setting (an experiment with ``--set``) does not match."""
-    import tomllib
-
     from .. import store
-    from ..catalogue import resolve_raw, spec_hash
+    from ..catalogue import spec_hash
+    from ..runner import stored_spec_hash
 
-    want = {spec_hash(c): c for c in cases}
+    want = {spec_hash(c) for c in cases}
     out = {}
     for name in sorted({c.name for c in cases}):
         for p in store.runs(name, status=None):  # oldest first: a newer run replaces an older
-            ds = store.read(p)
-            if ds.attrs.get("status") not in ("complete", "unstable"):
+            if store.run_attrs(p).get("status") not in ("complete", "unstable"):
                 continue
-            try:
-                h = spec_hash(resolve_raw(tomllib.loads(ds.attrs["spec"]), str(p)))
-            except Exception:  # noqa: BLE001 - a spec the current models reject is not current
-                continue
+            h = stored_spec_hash(p)
             if h in want:
-                out[h] = ds
+                out[h] = store.read(p)
     return out
 
 

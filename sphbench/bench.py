@@ -100,9 +100,10 @@ def phase_split(sim: Simulation, steps: int, rebuild_rate: float, blocks: int = 
             t = time.perf_counter()
             m.pass1(st.x, st.v, sc.m, st.rho, s, idx, sim.pw, sc.h, sc.wfac, sim.prm, st.L, st.drho, st.xs, *extra)
             t1 = time.perf_counter()
-            m.update(dt, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2, *extra)
+            m.update(dt, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2,
+                     st.x, st.v, sc.m, sc.cs, sim.Q, *extra)
             t2 = time.perf_counter()
-            m.pass2(st.x, st.v, sc.m, st.rho, sc.cs, st.sr2, s, idx, sim.pw, sc.h, sc.wfac, sim.prm, st.acc, *extra)
+            m.pass2(st.x, st.v, sc.m, st.rho, sc.cs, st.sr2, sim.Q, s, idx, sim.pw, sc.h, sc.wfac, sim.prm, st.acc, *extra)
             t3 = time.perf_counter()
             m.integrate(dt, sim.prm, st.x, st.v, st.acc, st.xs, sc.vmask, sc.vpres, *extra)
             t4 = time.perf_counter()

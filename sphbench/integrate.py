@@ -78,6 +78,8 @@ class Simulation:
         self.state = State.initial(self.scene)
         self.mod = self.scene.stack.module()
         self.prm = self.scene.stack.prm_values()
+        # neighbour values read by pass 2, packed one row per particle (stack.py)
+        self.Q = np.zeros((self.scene.n, self.scene.stack.packed_columns()))
         self.diag_cols = diag_columns(self.scene.dim, self.scene.cond_names)
         self.t = 0.0
         self.step = 0
@@ -93,7 +95,7 @@ class Simulation:
         sc = self.scene
         cutoff = 2.0 * sc.h + self.skin
         self.nlist = neighbours.build(self.state.x, sc.body, sc.kernel_mask, cutoff)
-        self.pw = np.zeros((len(self.nlist[1]), 2))  # per-pair kernel cache (stack.py)
+        self.pw = np.zeros((2, len(self.nlist[1])))  # per-entry kernel cache, gr and fw (stack.py)
         self.xref = self.state.x.copy()
         self.rebuilds += 1
         for term in sc.stack.terms:  # lists of the terms' own (e.g. contact pairs)
@@ -113,7 +115,7 @@ class Simulation:
             nsteps, self.t, t_stop, dt_fixed, c.time.cfl, sc.h, sc.wfac, vlimit, half, self.prm,
             st.x, st.v, sc.m, st.rho, sc.rho0, st.S, sc.K, sc.G, sc.cs, st.P, sc.vmask, sc.vpres, sc.cond,
             len(sc.cond_names), self.nlist[0], self.nlist[1], self.pw, self.xref, st.L, st.drho, st.xs, st.sig, st.sr2,
-            st.acc, diag, self.amax, *extra,
+            st.acc, self.Q, diag, self.amax, *extra,
         )
 
     def frame(self) -> dict:
@@ -183,7 +185,7 @@ class Simulation:
             "case": c.name, "variant": c.variant or "", "spec": spec_toml(c), "spec_hash": spec_hash(c),
             "particles": sc.n, "body_names": list(sc.body_names), "condition_names": list(sc.cond_names),
             "dimension": sc.dim, "h": sc.h, "spacing": c.spacing, "threads": _threads(),
-            "engine_version": _engine_version(),
+            "engine_version": _engine_version(), "engine_revision": _engine_revision(),
         }
         attrs.update(extra_attrs or {})
         t0 = time.perf_counter()
@@ -252,6 +254,12 @@ def _engine_version() -> str:
     from .stack import GENERATOR_VERSION
 
     return GENERATOR_VERSION
+
+
+def _engine_revision() -> str:
+    from .stack import GENERATOR_REVISION
+
+    return GENERATOR_REVISION
 
 
 def _threads() -> int:

@@ -64,13 +64,51 @@ def wendland_df(q):
     return 0.0
 
 
+# Select forms of the same shape functions, for the generated pair loops. Both pieces
+# are evaluated and one is picked (no branch), and beyond the support the value is 0
+# through max(., 0), so the compiler can vectorise a loop over neighbours: a branch on
+# q would keep it scalar and its mispredictions cost more than the extra arithmetic.
+# Each piece is the formula above, so the values agree with cubic_f/cubic_df to
+# round-off (tests/test_kernels.py).
+@njit(cache=True, inline="always")
+def cubic_f_sel(q):
+    t = max(2.0 - q, 0.0)
+    inner = 1.0 - 1.5 * q * q + 0.75 * q * q * q
+    outer = 0.25 * t * t * t
+    return inner if q < 1.0 else outer
+
+
+@njit(cache=True, inline="always")
+def cubic_df_sel(q):
+    t = max(2.0 - q, 0.0)
+    inner = -3.0 * q + 2.25 * q * q
+    outer = -0.75 * t * t
+    return inner if q < 1.0 else outer
+
+
+@njit(cache=True, inline="always")
+def wendland_f_sel(q):
+    t = max(1.0 - 0.5 * q, 0.0)
+    t2 = t * t
+    return t2 * t2 * (2.0 * q + 1.0)
+
+
+@njit(cache=True, inline="always")
+def wendland_df_sel(q):
+    t = max(1.0 - 0.5 * q, 0.0)
+    return -5.0 * q * t * t * t
+
+
 _NORM = {
     "cubic_spline": {1: 2.0 / 3.0, 2: 10.0 / (7.0 * math.pi), 3: 1.0 / math.pi},
     "wendland_c2": {2: 7.0 / (4.0 * math.pi), 3: 21.0 / (16.0 * math.pi)},
 }
 
-# names of the shape functions, used by the generated pair loops
+# names of the shape functions: plain Python and set-up use SHAPE_FUNCTIONS, the
+# generated pair loops PAIR_SHAPE_FUNCTIONS (the select forms)
 SHAPE_FUNCTIONS = {"cubic_spline": ("cubic_f", "cubic_df"), "wendland_c2": ("wendland_f", "wendland_df")}
+PAIR_SHAPE_FUNCTIONS = {"cubic_spline": ("cubic_f_sel", "cubic_df_sel"),
+                        "wendland_c2": ("wendland_f_sel", "wendland_df_sel")}
 
 
 def kernel_factor(kind: str, dim: int, h: float) -> float:

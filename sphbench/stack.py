@@ -13,8 +13,9 @@ Variables in scope in the generated pair loops (see physics/base.py for the
 insertion points):
     i, j, k         particle indices (gather form: only row i is written), k the
                     list entry; pass 1 stores gr = (dW/dr)/r and W's shape value fw per
-                    entry in pw[k] and pass 2 reuses them (positions do not change
-                    between the passes), so each pair's kernel is evaluated once per step
+                    entry in pw[0, k] and pw[1, k] and pass 2 reuses them (positions do
+                    not change between the passes), so each pair's kernel is evaluated
+                    once per step
     d{a}            x_i - x_j, r2 = |d|^2, r, q = r / h
     fw, dfw         kernel shape function and derivative at q (fw only if a term
                     needs it); W = wfac * fw
@@ -22,6 +23,22 @@ insertion points):
     u{a}            v_j - v_i (pass 1), vi{a}, rhoi, csi
     t{a}{b}         pass 2 pair tensor sr2_i + sr2_j (terms add to it)
     P_<name>        the term's scalar parameters (slots of prm)
+
+How the pair loops are made fast (issue 7), and what a term's pair code must keep:
+    * no branch in a loop body. An entry beyond the support (the Verlet skin) gets
+      gr = fw = 0 and so adds exactly nothing; a term writes a condition as a select
+      (``a if c else b``) or min/max (viscosity: ``min(vr, 0.0)``), never as an
+      ``if`` around statements. Then LLVM vectorises the neighbour loop (4 entries
+      per instruction with AVX2, neighbour values fetched by gather instructions);
+      a branch would keep it scalar and its mispredictions, in a real state, cost
+      more than the extra arithmetic.
+    * the pair loops are compiled with ``PAIR_FASTMATH``: reassociation, which a
+      vectorised sum needs. The order of a particle's sum is fixed by the compiled
+      code, not by the thread count, so results stay independent of the threads.
+    * pass 2 reads every neighbour value from one packed row ``Q[j]`` (written at
+      the end of the update), so a neighbour costs one or two cache lines.
+Measured on the peer rings case (17,592 particles, 2 threads): pass 1 2.7 -> 1.9 ms,
+pass 2 2.2 -> 1.9 ms, the stress update 0.45 -> 0.21 ms per step (benchmarks/README.md).
 """
 from __future__ import annotations
 
@@ -33,12 +50,46 @@ import sys
 import textwrap
 from pathlib import Path
 
-from .kernels import SHAPE_FUNCTIONS
+from .kernels import PAIR_SHAPE_FUNCTIONS
 
-# bumped whenever generated code changes results; runs made by another version are
-# not reused (runner.existing). 2: parameters bound per term (before, XSPH ran with
-# artificial stress's eps when both were on).
+# The results version: bumped whenever the generated scheme changes (a term's formula, a
+# fixed bug); runs made by another version are not reused (runner.existing) and reports
+# warn about them. 2: parameters bound per term (before, XSPH ran with artificial
+# stress's eps when both were on).
 GENERATOR_VERSION = "2"
+# The code revision, stored with every run (``engine_revision``). A change that only
+# reorders floating-point operations keeps GENERATOR_VERSION: a run of either revision
+# is the same computation to round-off. 2.1: vectorised pair loops, packed neighbour
+# rows, closed-form 2D principal stresses; a 3000-step plate_hole run agrees with
+# revision 2.0 to 5e-10 of the largest velocity and 5e-11 of the largest stress.
+GENERATOR_REVISION = "2.1"
+
+
+# The pair loops are compiled with these LLVM fast-math flags: reassociation lets the
+# neighbour sums be vectorised (summed in a few partial sums, in an order fixed by the
+# compiled code, so still the same for any thread count), contraction allows fused
+# multiply-adds, arcp x / y as x * (1 / y), nsz ignores the sign of zero. Not nnan or
+# ninf: a non-finite value must survive to the instability check.
+PAIR_FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
+
+# the arrays whose neighbour values pass 2 may read (besides the terms' own arrays)
+PASS2_ARRAYS = ("x", "v", "m", "rho", "cs", "sr2")
+
+
+def _pack_neighbour_reads(body: str, names) -> tuple[str, list[str]]:
+    """Replace each read ``name[j]`` / ``name[j, a]`` / ``name[j, a, b]`` of the given
+    arrays in a pair-loop body by ``Q[j, c]``, one column per distinct read; returns the
+    new body and the reads in column order."""
+    pat = re.compile(r"\b(" + "|".join(map(re.escape, names)) + r")\[j((?:, \d+)*)\]")
+    cols: list[str] = []
+
+    def sub(mt):
+        ref = mt.group(0)
+        if ref not in cols:
+            cols.append(ref)
+        return f"Q[j, {cols.index(ref)}]"
+
+    return pat.sub(sub, body), cols
 
 
 def cache_root() -> Path:
@@ -121,7 +172,7 @@ class Stack:
     # ------------------------------------------------------------ source
     def source(self) -> str:
         d = self.dim
-        f, df = SHAPE_FUNCTIONS[self.kernel]
+        f, df = PAIR_SHAPE_FUNCTIONS[self.kernel]
         extra = "".join(f", {a}" for a in self.arrays)
         prm = self._prm_lines()
         rng = range(d)
@@ -129,33 +180,37 @@ class Stack:
         r2 = " + ".join(f"d{a} * d{a}" for a in rng)
         grad = "\n".join(f"g{a} = gr * d{a}" for a in rng)
         # q = r / h and (dW/dr) / r = wfac f'(q) / (h r), with 1/h and wfac/h taken once per call
-        fw = f"fw = {f}(q)" if self.needs_w else ""
-        pwfw = "pw[k, 1] = fw" if self.needs_w else ""
+        fw = f"fw = {f}(q) if inside else 0.0" if self.needs_w else ""
+        pwfw = "pw1[k] = fw" if self.needs_w else ""
         xi = "\n".join(f"xi{a} = x[i, {a}]" for a in rng)
         vi = "\n".join(f"vi{a} = v[i, {a}]" for a in rng)
 
         # ---------- pass 1: velocity gradient, density rate (+ terms)
         p1 = f"""
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
 def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
     n = x.shape[0]
     supp2 = 4.0 * h * h
     inv_h = 1.0 / h
     wfac_h = wfac / h
+    # the two rows of the kernel cache as 1D arrays: stores to one 2D array at k and
+    # n + k read to the compiler as a possible dependence and keep the loop scalar
+    pw0 = pw[0]
+    pw1 = pw[1]
 {_ind(prm, 1)}    for i in prange(n):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
         dr = 0.0
 {_ind(chr(10).join(f"L{a}{b} = 0.0" for a in rng for b in rng), 2)}{_ind(self._gather("pass1_init"), 2)}        for k in range(nstart[i], nstart[i + 1]):
             j = nidx[k]
 {_ind(dvec, 3)}            r2 = {r2}
-            if r2 >= supp2 or r2 == 0.0:
-                pw[k, 0] = 0.0
-                continue
+            # no branch in the loop body (it vectorises): an entry beyond the support
+            # (the Verlet skin) or at r = 0 gets gr = fw = 0, so it adds nothing
+            inside = (r2 < supp2) & (r2 > 0.0)
             r = math.sqrt(r2)
             q = r * inv_h
             dfw = {df}(q)
-{_ind(fw, 3)}            gr = wfac_h * dfw / r
-            pw[k, 0] = gr
+{_ind(fw, 3)}            gr = wfac_h * dfw / r if inside else 0.0
+            pw0[k] = gr
 {_ind(pwfw, 3)}{_ind(grad, 3)}{_ind(chr(10).join(f"u{a} = v[j, {a}] - vi{a}" for a in rng), 3)}            vol = m[j] / rho[j]
 {_ind(chr(10).join(f"L{a}{b} += vol * u{a} * g{b}" for a in rng for b in rng), 3)}            dr -= m[j] * ({" + ".join(f"u{a} * g{a}" for a in rng)})
 {_ind(self._gather("pass1_pair"), 3)}{_ind(chr(10).join(f"L[i, {a}, {b}] = L{a}{b}" for a in rng for b in rng), 2)}        drho[i] = dr
@@ -205,11 +260,12 @@ def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
         code = "\n".join(upd).replace("GS_PLACEHOLDER", self._gather("update"))
         up = f"""
 @njit(parallel=True, cache=True)
-def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2{extra}):
+def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{extra}):
     n = rho.shape[0]
 {_ind(prm, 1)}    for i in prange(n):
         Gi = G[i]
-{_ind(code, 2)}{_ind(self._gather("update_sigma"), 2)}"""
+{_ind(code, 2)}{_ind(self._gather("update_sigma"), 2)}PACK_PLACEHOLDER
+"""
 
         # ---------- pass 2: acceleration
         if self.symmetric:
@@ -218,22 +274,31 @@ def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2{extra}):
         else:
             tens = "\n".join(f"t{a}{b} = sr2i{a}{b} + sr2[j, {a}, {b}]" for a in rng for b in rng)
             mirror = ""
+        body2 = "\n".join(part for part in (
+            dvec, f"r2 = {r2}", "fw = pw1[k]" if self.needs_w else "", grad, tens,
+            self._gather("pass2_pair"), mirror, "mj = m[j]",
+            "\n".join(f"a{a} += mj * (" + " + ".join(f"t{a}{b} * g{b}" for b in rng) + ")" for a in rng),
+        ) if part)
+        # every value of neighbour j that pass 2 reads comes from one packed row Q[j]
+        # (written by the update, where these values are at hand), so a neighbour costs
+        # one or two cache lines instead of one per array
+        body2, self.packed = _pack_neighbour_reads(body2, PASS2_ARRAYS + tuple(self.arrays))
+        pack = "\n".join(f"Q[i, {c}] = {ref.replace('[j', '[i')}" for c, ref in enumerate(self.packed))
         p2 = f"""
-@njit(parallel=True, cache=True)
-def pass2(x, v, m, rho, cs, sr2, nstart, nidx, pw, h, wfac, prm, acc{extra}):
+@njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
+def pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, pw, h, wfac, prm, acc{extra}):
     n = x.shape[0]
-    supp2 = 4.0 * h * h
+    pw0 = pw[0]
+    pw1 = pw[1]
 {_ind(prm, 1)}    for i in prange(n):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
         csi = cs[i]
-{_ind(chr(10).join(f"sr2i{a}{b} = sr2[i, {a}, {b}]" for a in rng for b in rng), 2)}{_ind(chr(10).join(f"a{a} = 0.0" for a in rng), 2)}{_ind(self._gather("pass2_init"), 2)}        for k in range(nstart[i], nstart[i + 1]):
+{_ind(chr(10).join(f"sr2i{a}{b} = sr2[i, {a}, {b}]" for a in rng for b in rng), 2)}{_ind(chr(10).join(f"a{a} = 0.0" for a in rng), 2)}{_ind(self._gather("pass2_init"), 2)}        # no branch in the loop body: a skin entry has gr = fw = 0 and adds nothing
+        for k in range(nstart[i], nstart[i + 1]):
             j = nidx[k]
-            gr = pw[k, 0]
-            if gr == 0.0:
-                continue
-{_ind(dvec, 3)}            r2 = {r2}
-{_ind("fw = pw[k, 1]" if self.needs_w else "", 3)}{_ind(grad, 3)}{_ind(tens, 3)}{_ind(self._gather("pass2_pair"), 3)}{_ind(mirror, 3)}            mj = m[j]
-{_ind(chr(10).join(f"a{a} += mj * (" + " + ".join(f"t{a}{b} * g{b}" for b in rng) + ")" for a in rng), 3)}{_ind(chr(10).join(f"acc[i, {a}] = a{a}" for a in rng), 2)}{_ind(self._gather("pass2_store"), 2)}"""
+            gr = pw0[k]
+{_ind(body2, 3)}{_ind(chr(10).join(f"acc[i, {a}] = a{a}" for a in rng), 2)}{_ind(self._gather("pass2_store"), 2)}"""
+        up = up.replace("PACK_PLACEHOLDER", _ind(pack, 2).rstrip("\n"))
 
         # ---------- integration: kick, constraints, drift
         integ = f"""
@@ -254,7 +319,7 @@ else:
 @njit(cache=True)
 def advance(nsteps, t, t_stop, dt_fixed, cfl, h, wfac, vlimit, half_skin, prm,
             x, v, m, rho, rho0, S, K, G, cs, P, vmask, vpres, cond, ncond,
-            nstart, nidx, pw, xref, L, drho, xs, sig, sr2, acc, diag, amax{extra}):
+            nstart, nidx, pw, xref, L, drho, xs, sig, sr2, acc, Q, diag, amax{extra}):
     n = x.shape[0]
     d = x.shape[1]
     done = 0
@@ -279,8 +344,8 @@ def advance(nsteps, t, t_stop, dt_fixed, cfl, h, wfac, vlimit, half_skin, prm,
         if t + dt > t_stop:
             dt = t_stop - t
         pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra})
-        update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2{extra})
-        pass2(x, v, m, rho, cs, sr2, nstart, nidx, pw, h, wfac, prm, acc{extra})
+        update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{extra})
+        pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, pw, h, wfac, prm, acc{extra})
 {_ind(step_calls, 2)}        integrate(dt, prm, x, v, acc, xs, vmask, vpres{extra})
         t += dt
         # diagnostics: block reduction, deterministic for any thread count
@@ -312,10 +377,18 @@ from sphbench.kernels import {f}, {df}
 from sphbench.diagnostics import nblocks, reduce_state
 {chr(10).join(t.imports for t in self.terms if t.imports)}
 NBASE = {nbase}
+PAIR_FASTMATH = {PAIR_FASTMATH!r}
+PACKED = {self.packed!r}
 PARAMS = {self.params!r}
 ARRAYS = {self.arrays!r}
 '''
         return head + p1 + up + p2 + integ + adv
+
+    def packed_columns(self) -> int:
+        """Columns of the packed neighbour array Q that the step needs."""
+        if not hasattr(self, "packed"):
+            self.source()
+        return max(len(self.packed), 1)
 
     def module(self):
         """Write the source to the cache (once) and import it."""

@@ -123,7 +123,8 @@ def test_jaumann_terms_rotate_a_prestressed_particle():
     S[0, 0, 0], S[0, 1, 1] = a, b
     one = np.ones(1)
     P, sig, sr2 = np.zeros(1), np.zeros((1, 2, 2)), np.zeros((1, 2, 2))
-    mod.update(dt, np.zeros(1), L, np.zeros(1), one.copy(), one.copy(), S, one, 0.5 * one, P, sig, sr2)
+    x, v, Q = np.zeros((1, 2)), np.zeros((1, 2)), np.zeros((1, 8))
+    mod.update(dt, np.zeros(1), L, np.zeros(1), one.copy(), one.copy(), S, one, 0.5 * one, P, sig, sr2, x, v, one, one, Q)
     assert S[0, 0, 1] == pytest.approx(dt * w * (a - b), rel=1e-12)
     assert S[0, 1, 0] == S[0, 0, 1]
     assert S[0, 0, 0] == a and S[0, 1, 1] == b

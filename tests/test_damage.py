@@ -35,7 +35,7 @@ def _set_strain(sim, eps, dt=0.1):
     st.L[:] = 0.0
     st.drho[:] = 0.0
     extra = [st.extra[a] for a in sc.stack.arrays]
-    sim.mod.update(dt, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2, *extra)
+    sim.mod.update(dt, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2, st.x, st.v, sc.m, sc.cs, sim.Q, *extra)
     undamaged = st.S[0, :2, :2] - st.P[0] * np.eye(2)
     return st.sig[0].copy(), undamaged
 

@@ -44,3 +44,16 @@ def test_derivative_matches_finite_difference(kind):
         e = 1e-6
         fd = (k.w(kind, r + e, 1.5, 2) - k.w(kind, r - e, 1.5, 2)) / (2 * e)
         assert k.dwdr(kind, r, 1.5, 2) == pytest.approx(fd, rel=1e-5, abs=1e-9)
+
+
+@pytest.mark.parametrize("kind", k.KERNELS)
+def test_pair_loop_select_forms_match_the_shape_functions(kind):
+    """The branch-free forms the generated pair loops use give the same values, and 0
+    beyond the support (q = 2 and past it, as in a Verlet skin)."""
+    f, df = (getattr(k, n) for n in k.SHAPE_FUNCTIONS[kind])
+    fs, dfs = (getattr(k, n) for n in k.PAIR_SHAPE_FUNCTIONS[kind])
+    for q in np.concatenate([np.linspace(0.0, 2.6, 263), [1.0 - 1e-12, 1.0, 1.0 + 1e-12, 2.0]]):
+        assert fs(q) == pytest.approx(f(q), abs=1e-15)
+        assert dfs(q) == pytest.approx(df(q), abs=1e-15)
+    for q in (2.0, 2.2, 3.0):
+        assert fs(q) == 0.0 and dfs(q) == 0.0

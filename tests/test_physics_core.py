@@ -121,7 +121,7 @@ def test_artificial_stress_principal_frame():
     st.S[:, :2, :2] = sig
     zero = np.zeros_like(st.L)
     sim.mod.update(0.0, sim.prm, zero, np.zeros(sc.n), st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2,
-                   st.extra["R"])
+                   st.x, st.v, sc.m, sc.cs, sim.Q, st.extra["R"])
     expect = -0.3 * s1 * np.outer(nvec, nvec)  # rho = 1
     np.testing.assert_allclose(st.extra["R"][0], expect, atol=1e-15)
 
@@ -136,7 +136,7 @@ def test_jaumann_rotation_of_stress():
     st.S[:, 0, 0], st.S[:, 1, 1] = s, -s
     L = np.zeros_like(st.L)
     L[:, 0, 1], L[:, 1, 0] = -w, w  # dvx/dy = -w, dvy/dx = w
-    sim.mod.update(dt, sim.prm, L, np.zeros(sc.n), st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2)
+    sim.mod.update(dt, sim.prm, L, np.zeros(sc.n), st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2, st.x, st.v, sc.m, sc.cs, sim.Q)
     np.testing.assert_allclose(st.S[:, 0, 1], dt * 2 * s * w, rtol=1e-14)
     np.testing.assert_allclose(st.S[:, 0, 0], s, rtol=1e-14)
 
@@ -150,7 +150,7 @@ def test_hooke_plane_strain_increment():
     L = np.zeros_like(st.L)
     L[:, 0, 0] = e
     drho = -st.rho * e  # continuity for the same strain rate
-    sim.mod.update(dt, sim.prm, L, drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2)
+    sim.mod.update(dt, sim.prm, L, drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2, st.x, st.v, sc.m, sc.cs, sim.Q)
     E, nu = 1.0, 0.3
     lam, mu = E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
     assert st.sig[0, 0, 0] == pytest.approx((lam + 2 * mu) * e, rel=1e-12)
@@ -194,3 +194,31 @@ def test_terms_keep_their_own_parameters():
     both = xs_of({"xsph": {"eps": 0.5}, "artificial_stress": {"n": 6, "eps": 0.3}})
     assert np.abs(alone).max() > 0
     np.testing.assert_array_equal(both, alone)
+
+
+def test_pass2_neighbour_reads_are_packed_into_one_row():
+    """Every neighbour value pass 2 reads comes from Q[j]; the update writes those
+    columns from the arrays themselves, so pass 2 sees the same numbers."""
+    from sphbench.stack import _pack_neighbour_reads
+
+    body = "t00 = sr2i00 + sr2[j, 0, 0]\nvr = (vi0 - v[j, 0]) * d0\nz = R[i, 0, 0] + R[j, 0, 0] + rho[j] + rho[j]"
+    out, cols = _pack_neighbour_reads(body, ("sr2", "v", "rho", "R"))
+    assert cols == ["sr2[j, 0, 0]", "v[j, 0]", "R[j, 0, 0]", "rho[j]"]
+    assert "[j" not in out.replace("Q[j", "")
+    assert "R[i, 0, 0] + Q[j, 2] + Q[j, 3] + Q[j, 3]" in out
+    # in a real step: Q's columns hold the arrays' values after the update
+    case = block_case(6, 6, physics={"viscosity": {"alpha": 1.0}, "artificial_stress": {"n": 4}})
+    sim = Simulation(case)
+    sim.rebuild()
+    sim.state.v[:] = np.random.default_rng(1).normal(size=sim.state.v.shape) * 1e-3
+    sim.advance(2, np.inf, np.zeros((2, len(sim.diag_cols))))
+    st, sc = sim.state, sim.scene
+    arrays = {"x": st.x, "v": st.v, "m": sc.m, "rho": st.rho, "cs": sc.cs, "sr2": st.sr2, "R": st.extra["R"]}
+    assert len(sim.scene.stack.packed) == 13
+    for c, ref in enumerate(sim.scene.stack.packed):
+        name, _, rest = ref.partition("[j")
+        idx = tuple(int(t) for t in rest.strip("]").split(",")[1:] if t.strip())
+        want = arrays[name][(slice(None),) + idx]
+        if name in ("x", "v"):  # the update packs them before the step's drift
+            continue
+        np.testing.assert_array_equal(sim.Q[:, c], want)

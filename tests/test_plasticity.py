@@ -26,7 +26,7 @@ def _update(sim, S_trial):
     st.L[:] = 0.0
     st.drho[:] = 0.0
     extra = [st.extra[a] for a in sc.stack.arrays]
-    sim.mod.update(0.1, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2, *extra)
+    sim.mod.update(0.1, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2, st.x, st.v, sc.m, sc.cs, sim.Q, *extra)
     return st.S.copy()
 
 

@@ -9,16 +9,28 @@ from .base import Term
 class ArtificialStress(Term):
     def update_sigma(self, d):
         if d == 2:
-            return """th = 0.5 * math.atan2(2.0 * s01, s00 - s11)
-cth = math.cos(th)
-sth = math.sin(th)
-p1 = cth * cth * s00 + 2.0 * cth * sth * s01 + sth * sth * s11
-p2 = sth * sth * s00 - 2.0 * cth * sth * s01 + cth * cth * s11
+            # principal stresses and directions in closed form: p = mean +- rad, and
+            # cos 2th = (s00 - s11) / (2 rad), sin 2th = s01 / rad (th = 0 when rad = 0,
+            # as atan2(0, 0) gives), so no atan2 / cos / sin per particle
+            return """hd = 0.5 * (s00 - s11)
+rad = math.sqrt(hd * hd + s01 * s01)
+mean = 0.5 * (s00 + s11)
+p1 = mean + rad
+p2 = mean - rad
+if rad > 0.0:
+    c2 = hd / rad
+    s2 = s01 / rad
+else:
+    c2 = 1.0
+    s2 = 0.0
+cc = 0.5 * (1.0 + c2)
+ss = 0.5 * (1.0 - c2)
+cs_ = 0.5 * s2
 r1 = -P_eps * p1 * irho2 if p1 > 0.0 else 0.0
 r2_ = -P_eps * p2 * irho2 if p2 > 0.0 else 0.0
-R[i, 0, 0] = cth * cth * r1 + sth * sth * r2_
-R[i, 1, 1] = sth * sth * r1 + cth * cth * r2_
-R[i, 0, 1] = cth * sth * (r1 - r2_)
+R[i, 0, 0] = cc * r1 + ss * r2_
+R[i, 1, 1] = ss * r1 + cc * r2_
+R[i, 0, 1] = cs_ * (r1 - r2_)
 R[i, 1, 0] = R[i, 0, 1]"""
         return """sm = np.empty((3, 3))
 sm[0, 0] = s00; sm[0, 1] = s01; sm[0, 2] = s02
@@ -73,10 +85,10 @@ def build(case):
     s = case.physics.artificial_stress
     if s is None or s.eps == 0:
         return None
-    from ..kernels import SHAPE_FUNCTIONS
+    from ..kernels import PAIR_SHAPE_FUNCTIONS
     from .. import kernels
 
-    f = getattr(kernels, SHAPE_FUNCTIONS[case.kernel.kind][0])
+    f = getattr(kernels, PAIR_SHAPE_FUNCTIONS[case.kernel.kind][0])  # the pair loops' form
     fw_dx = f(case.spacing / case.h)  # shape function at one spacing
     integer_n = int(s.n) if float(s.n).is_integer() else 0
     values = {} if integer_n else {"n": s.n}

@@ -70,7 +70,19 @@ GENERATOR_REVISION = "2.1"
 # compiled code, so still the same for any thread count), contraction allows fused
 # multiply-adds, arcp x / y as x * (1 / y), nsz ignores the sign of zero. Not nnan or
 # ninf: a non-finite value must survive to the instability check.
-PAIR_FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
+class FastMathFlags(set):
+    """A set of fast-math flags that prints in sorted order. numba writes the flags
+    into its cache entries as ``str(set)``, whose order follows the per-process string
+    hash, so with a plain set a second process found the cached machine code under
+    another name and compiled again (5.9 s instead of 0.3 s, measured)."""
+
+    def __repr__(self):
+        return "{" + ", ".join(repr(f) for f in sorted(self)) + "}"
+
+    __str__ = __repr__
+
+
+PAIR_FASTMATH = FastMathFlags({"reassoc", "contract", "arcp", "nsz"})
 
 # the arrays whose neighbour values pass 2 may read (besides the terms' own arrays)
 PASS2_ARRAYS = ("x", "v", "m", "rho", "cs", "sr2")
@@ -375,9 +387,10 @@ import numpy as np
 from numba import njit, prange
 from sphbench.kernels import {f}, {df}
 from sphbench.diagnostics import nblocks, reduce_state
+from sphbench.stack import FastMathFlags
 {chr(10).join(t.imports for t in self.terms if t.imports)}
 NBASE = {nbase}
-PAIR_FASTMATH = {PAIR_FASTMATH!r}
+PAIR_FASTMATH = FastMathFlags({PAIR_FASTMATH!r})
 PACKED = {self.packed!r}
 PARAMS = {self.params!r}
 ARRAYS = {self.arrays!r}

@@ -95,3 +95,28 @@ def test_a_partial_sweep_keeps_the_other_points_in_its_summary(tmp_path, monkeyp
         sweep.run_sweep("probe", executor=ex, echo=lambda *a: None, only=["*0.4*"])
     summ = store.read(store.results_root() / "sweeps" / "probe" / "summary.nc")
     assert [str(p) for p in summ.point.values] == ["mu=0.2", "mu=0.4"]
+
+
+def test_second_process_loads_the_compiled_step_from_the_cache(tmp_path):
+    """The compiled step of a scene is written once and loaded by the next process,
+    whatever its string hash seed (fast-math flags used to enter numba's cache entries
+    in set order, which follows the seed, so every process compiled again)."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("from sphbench.integrate import Simulation; from tests.helpers import block_case; "
+            "import numpy as np; s = Simulation(block_case(4, 4, physics={'viscosity': {'alpha': 1.0}, "
+            "'xsph': {'eps': 0.5}, 'artificial_stress': {'n': 4}})); s.rebuild(); "
+            "s.advance(1, np.inf, np.zeros((1, len(s.diag_cols))))")
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+    def run(seed):
+        env = dict(os.environ, PYTHONHASHSEED=str(seed), NUMBA_CACHE_DIR=str(tmp_path / "numba"),
+                   SPHBENCH_CACHE=str(tmp_path / "sphbench"), NUMBA_NUM_THREADS="1")
+        subprocess.run([sys.executable, "-c", code], cwd=root, env=env, check=True)
+        return {p: p.stat().st_mtime_ns for p in tmp_path.rglob("*") if p.is_file()}
+
+    first = run(1)
+    assert any(p.suffix == ".nbc" for p in first)
+    assert run(2) == first  # nothing compiled, nothing written

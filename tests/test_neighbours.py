@@ -33,3 +33,18 @@ def test_max_displacement():
     b = a.copy()
     b[1] = [3.0, 4.0]
     assert nb.max_displacement(b, a) == pytest.approx(5.0)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_sparse_set_matches_brute_force_without_a_dense_grid(dim):
+    """Two clusters far apart (an escaped particle does the same) would need a cell
+    array of 10^9 entries in 3D: the build searches the sorted cell numbers instead,
+    with the same list as brute force, in bounded memory."""
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(0, 6, (150, dim)), rng.uniform(0, 6, (150, dim)) + 3000.0])
+    body = np.zeros(len(x), np.int64)
+    mask = np.ones((1, 1), bool)
+    start, idx = nb.build(x, body, mask, 2.3)
+    ref = nb.brute_force(x, body, mask, 2.3)
+    for i in range(len(x)):
+        np.testing.assert_array_equal(np.sort(idx[start[i]:start[i + 1]]), ref[i])

@@ -93,13 +93,28 @@ class Simulation:
     # ------------------------------------------------------------ pieces
     def rebuild(self):
         sc = self.scene
-        cutoff = 2.0 * sc.h + self.skin
-        self.nlist = neighbours.build(self.state.x, sc.body, sc.kernel_mask, cutoff)
-        self.pw = np.zeros((2, len(self.nlist[1])))  # per-entry kernel cache, gr and fw (stack.py)
+        if sc.stack.total:
+            self._reference_list()  # made once: a later call only refreshes the terms' lists
+        else:
+            cutoff = 2.0 * sc.h + self.skin
+            self.nlist = neighbours.build(self.state.x, sc.body, sc.kernel_mask, cutoff)
+            self.pw = np.zeros((2, len(self.nlist[1])))  # per-entry kernel cache, gr and fw (stack.py)
+            self.rebuilds += 1
         self.xref = self.state.x.copy()
-        self.rebuilds += 1
         for term in sc.stack.terms:  # lists of the terms' own (e.g. contact pairs)
             term.rebuild(self)
+
+    def _reference_list(self):
+        """Total Lagrangian form: the list of the positions at t = 0 (support 2h, no
+        skin), its cached grad0 W and W0, and B = M^-1, made once and kept."""
+        if self.nlist is not None:
+            return
+        self.rebuilds += 1
+        sc, st = self.scene, self.state
+        self.nlist = neighbours.build(sc.x, sc.body, sc.kernel_mask, 2.0 * sc.h)
+        self.pw = np.zeros((sc.dim + 1, len(self.nlist[1])))
+        self.mod.tl_reference(sc.x, self.nlist[0], self.nlist[1], sc.h, sc.wfac, st.extra["Vtl"], self.pw,
+                              st.extra["Btl"])
 
     @property
     def pairs(self) -> int:
@@ -109,7 +124,7 @@ class Simulation:
         sc, st, c = self.scene, self.state, self.case
         vlimit = 10.0 * float(sc.cs.max()) + 10.0 * (c.max_initial_speed() + 1e-30)
         dt_fixed = c.time.dt or 0.0
-        half = 0.5 * self.skin if self.skin > 0 else -1.0
+        half = 0.5 * self.skin if self.skin > 0 and not sc.stack.total else -1.0  # total: never rebuilt
         extra = [st.extra[a] for a in sc.stack.arrays]
         return self.mod.advance(
             nsteps, self.t, t_stop, dt_fixed, c.time.cfl, sc.h, sc.wfac, vlimit, half, self.prm,

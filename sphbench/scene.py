@@ -11,7 +11,7 @@ from .kernels import kernel_factor
 from .physics import art_stress, body_force, gradient_correction, viscosity, xsph
 from .physics import damping, force_condition
 from .physics import contact
-from .physics import damage, plasticity, schedule
+from .physics import damage, plasticity, schedule, total_lagrangian
 from .spec import Case
 from .stack import Stack
 
@@ -25,6 +25,8 @@ TERM_FACTORIES.append(contact.build)  # penalty contact and friction between bod
 TERM_FACTORIES.insert(TERM_FACTORIES.index(art_stress.build), plasticity.build)
 TERM_FACTORIES.insert(TERM_FACTORIES.index(art_stress.build), damage.build)
 TERM_FACTORIES.append(schedule.build)
+# last: its update_sigma turns the finished Cauchy stress into the reference pair tensor
+TERM_FACTORIES.append(total_lagrangian.build)
 
 
 @dataclass

@@ -336,11 +336,16 @@ class Physics(Strict):
     plasticity: Optional[Plasticity] = None
     damage: Optional[Damage] = None
     damping: Optional[Damping] = None
+    formulation: Literal["updated", "total"] = Field(
+        "updated", description="'updated': the thesis's SPH, kernel on the current positions; 'total': "
+        "the total Lagrangian form, kernel on the positions at t = 0, no change of neighbours, hence no "
+        "tensile instability (physics/total_lagrangian.py)")
 
-    @field_validator("viscosity", mode="before")
+    @field_validator("viscosity", "xsph", "artificial_stress", mode="before")
     @classmethod
     def _off(cls, v):
-        # `viscosity = false` switches off the one term that is on by default
+        # `viscosity = false` switches off the one term that is on by default; a variant
+        # may switch off a term of its base the same way (`physics.xsph = false`)
         return None if v is False else v
 
 
@@ -449,6 +454,16 @@ class Case(Strict):
             if it.mode == "contact" and d != 2:
                 raise ValueError(f"interactions.{k}.mode: contact is implemented in 2D only (this case is {d}D)")
         vec("physics.body_force", self.physics.body_force)
+        if self.physics.formulation == "total":
+            ph = self.physics
+            if ph.artificial_stress is not None:
+                raise ValueError("physics.artificial_stress: not used with formulation = 'total' (its kernel "
+                                 "never changes neighbours, so there is no tensile instability to correct); remove it")
+            if ph.gradient_correction:
+                raise ValueError("physics.gradient_correction: built into formulation = 'total'; remove it")
+            if any(it.mode == "contact" for it in self.interactions):
+                raise ValueError("physics.formulation: 'total' is not offered with contact between bodies "
+                                 "(the kernel list of t = 0 would bond them); use 'updated'")
         for sec in ("plasticity", "damage"):
             for nm in getattr(getattr(self.physics, sec), "bodies", None) or []:
                 if nm not in names:

@@ -143,6 +143,8 @@ class Stack:
         # unless a term says otherwise: then only t{a}{b} with a <= b is summed and the
         # rest mirrored (the same values, fewer loads)
         self.symmetric = all(t.keeps_sr2_symmetric for t in self.terms)
+        # the total Lagrangian form (physics/total_lagrangian.py) changes the base loops
+        self.total = any(getattr(t, "total_lagrangian", False) for t in self.terms)
         for t in self.terms:
             t.symmetric_pair_tensor = self.symmetric
 
@@ -198,6 +200,29 @@ class Stack:
         vi = "\n".join(f"vi{a} = v[i, {a}]" for a in rng)
 
         # ---------- pass 1: velocity gradient, density rate (+ terms)
+        if self.total:
+            # total Lagrangian (physics/total_lagrangian.py): grad0 W and W0 were cached
+            # once, per entry, by tl_reference; vol is the reference volume
+            rows = d + 1
+            kern = "\n".join(f"g{a} = pw{a}[k]" for a in rng) + (f"\nfw = pw{d}[k]" if self.needs_w else "")
+            vol = "vol = Vtl[j]"
+        else:
+            rows = 2
+            kern = f"""# no branch in the loop body (it vectorises): an entry beyond the support
+# (the Verlet skin) or at r = 0 gets gr = fw = 0, so it adds nothing
+inside = (r2 < supp2) & (r2 > 0.0)
+r = math.sqrt(r2)
+q = r * inv_h
+dfw = {df}(q)
+{fw}
+gr = wfac_h * dfw / r if inside else 0.0
+pw0[k] = gr
+{pwfw}
+{grad}"""
+            vol = "vol = m[j] / rho[j]"
+        # the rows of the kernel cache as 1D arrays: stores to one 2D array at k and
+        # n + k read to the compiler as a possible dependence and keep the loop scalar
+        pw_rows = "\n".join(f"pw{r} = pw[{r}]" for r in range(rows))
         p1 = f"""
 @njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
 def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
@@ -205,28 +230,17 @@ def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
     supp2 = 4.0 * h * h
     inv_h = 1.0 / h
     wfac_h = wfac / h
-    # the two rows of the kernel cache as 1D arrays: stores to one 2D array at k and
-    # n + k read to the compiler as a possible dependence and keep the loop scalar
-    pw0 = pw[0]
-    pw1 = pw[1]
-{_ind(prm, 1)}    for i in prange(n):
+{_ind(pw_rows, 1)}{_ind(prm, 1)}    for i in prange(n):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
         dr = 0.0
 {_ind(chr(10).join(f"L{a}{b} = 0.0" for a in rng for b in rng), 2)}{_ind(self._gather("pass1_init"), 2)}        for k in range(nstart[i], nstart[i + 1]):
             j = nidx[k]
 {_ind(dvec, 3)}            r2 = {r2}
-            # no branch in the loop body (it vectorises): an entry beyond the support
-            # (the Verlet skin) or at r = 0 gets gr = fw = 0, so it adds nothing
-            inside = (r2 < supp2) & (r2 > 0.0)
-            r = math.sqrt(r2)
-            q = r * inv_h
-            dfw = {df}(q)
-{_ind(fw, 3)}            gr = wfac_h * dfw / r if inside else 0.0
-            pw0[k] = gr
-{_ind(pwfw, 3)}{_ind(grad, 3)}{_ind(chr(10).join(f"u{a} = v[j, {a}] - vi{a}" for a in rng), 3)}            vol = m[j] / rho[j]
-{_ind(chr(10).join(f"L{a}{b} += vol * u{a} * g{b}" for a in rng for b in rng), 3)}            dr -= m[j] * ({" + ".join(f"u{a} * g{a}" for a in rng)})
+{_ind(kern, 3)}{_ind(chr(10).join(f"u{a} = v[j, {a}] - vi{a}" for a in rng), 3)}{_ind(vol, 3)}{_ind(chr(10).join(f"L{a}{b} += vol * u{a} * g{b}" for a in rng for b in rng), 3)}            dr -= m[j] * ({" + ".join(f"u{a} * g{a}" for a in rng)})
 {_ind(self._gather("pass1_pair"), 3)}{_ind(chr(10).join(f"L[i, {a}, {b}] = L{a}{b}" for a in rng for b in rng), 2)}        drho[i] = dr
 {_ind(self._gather("pass1_store"), 2)}"""
+        if self.total:
+            p1 += self._tl_reference(f, df, extra)
 
         # ---------- per-particle update: density, Jaumann/Hooke, EOS, sigma
         comps = _scomp(d)
@@ -286,8 +300,14 @@ def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{ext
         else:
             tens = "\n".join(f"t{a}{b} = sr2i{a}{b} + sr2[j, {a}, {b}]" for a in rng for b in rng)
             mirror = ""
+        if self.total:
+            grad2 = "\n".join(f"g{a} = pw{a}[k]" for a in rng)
+            fw2 = f"fw = pw{d}[k]" if self.needs_w else ""
+        else:
+            grad2 = "gr = pw0[k]\n" + grad
+            fw2 = "fw = pw1[k]" if self.needs_w else ""
         body2 = "\n".join(part for part in (
-            dvec, f"r2 = {r2}", "fw = pw1[k]" if self.needs_w else "", grad, tens,
+            dvec, f"r2 = {r2}", fw2, grad2, tens,
             self._gather("pass2_pair"), mirror, "mj = m[j]",
             "\n".join(f"a{a} += mj * (" + " + ".join(f"t{a}{b} * g{b}" for b in rng) + ")" for a in rng),
         ) if part)
@@ -300,15 +320,12 @@ def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{ext
 @njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
 def pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, pw, h, wfac, prm, acc{extra}):
     n = x.shape[0]
-    pw0 = pw[0]
-    pw1 = pw[1]
-{_ind(prm, 1)}    for i in prange(n):
+{_ind(pw_rows, 1)}{_ind(prm, 1)}    for i in prange(n):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
         csi = cs[i]
 {_ind(chr(10).join(f"sr2i{a}{b} = sr2[i, {a}, {b}]" for a in rng for b in rng), 2)}{_ind(chr(10).join(f"a{a} = 0.0" for a in rng), 2)}{_ind(self._gather("pass2_init"), 2)}        # no branch in the loop body: a skin entry has gr = fw = 0 and adds nothing
         for k in range(nstart[i], nstart[i + 1]):
             j = nidx[k]
-            gr = pw0[k]
 {_ind(body2, 3)}{_ind(chr(10).join(f"acc[i, {a}] = a{a}" for a in rng), 2)}{_ind(self._gather("pass2_store"), 2)}"""
         up = up.replace("PACK_PLACEHOLDER", _ind(pack, 2).rstrip("\n"))
 
@@ -396,6 +413,33 @@ PARAMS = {self.params!r}
 ARRAYS = {self.arrays!r}
 '''
         return head + p1 + up + p2 + integ + adv
+
+    def _tl_reference(self, f, df, extra) -> str:
+        """The total Lagrangian form's set-up, run once on the reference positions X:
+        grad0 W per list entry into pw[0:d], W0's shape value into pw[d], and
+        B = M^-1 per particle (M = sum_b V0_b (X_b - X_a) (x) grad0 W_ab; I if singular)."""
+        from .physics.total_lagrangian import _inverse
+
+        d = self.dim
+        rng = range(d)
+        inv = _inverse("M", "I", d)
+        return f"""
+@njit(parallel=True, cache=True)
+def tl_reference(X, nstart, nidx, h, wfac, Vtl, pw, Btl):
+    n = X.shape[0]
+    supp2 = 4.0 * h * h
+    inv_h = 1.0 / h
+    wfac_h = wfac / h
+    for i in prange(n):
+{_ind(chr(10).join(f"M{a}{b} = 0.0" for a in rng for b in rng), 2)}        for k in range(nstart[i], nstart[i + 1]):
+            j = nidx[k]
+{_ind(chr(10).join(f"d{a} = X[i, {a}] - X[j, {a}]" for a in rng), 3)}            r2 = {" + ".join(f"d{a} * d{a}" for a in rng)}
+            inside = (r2 < supp2) & (r2 > 0.0)
+            r = math.sqrt(r2)
+            q = r * inv_h
+            gr = wfac_h * {df}(q) / r if inside else 0.0
+{_ind(chr(10).join(f"pw[{a}, k] = gr * d{a}" for a in rng), 3)}            pw[{d}, k] = {f}(q) if inside else 0.0
+{_ind(chr(10).join(f"M{a}{b} -= Vtl[j] * d{a} * gr * d{b}" for a in rng for b in rng), 3)}{_ind(chr(10).join(inv), 2)}{_ind(chr(10).join(f"Btl[i, {a}, {b}] = I{a}{b}" for a in rng for b in rng), 2)}"""
 
     def packed_columns(self) -> int:
         """Columns of the packed neighbour array Q that the step needs."""

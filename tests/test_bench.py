@@ -57,6 +57,12 @@ def test_resolution_sweep_expands():
     ramped = [p for p in points if p.name.startswith("ramped")]
     assert [p.case.spacing for p in ramped] == [1.0, 0.5, 0.25, 0.125]
     assert all([list(s) for s in c.schedule] == [[0.0, 0.0], [100.0, 1.0]] for p in ramped for c in p.case.conditions)
+    total = [p for p in points if p.name.startswith("total")]
+    assert [p.case.spacing for p in total] == [1.0, 0.5, 0.25, 0.125]
+    for p in total:
+        ph = p.case.physics
+        assert ph.formulation == "total" and ph.artificial_stress is None and ph.xsph is None
+        assert not ph.gradient_correction and all(c.schedule for c in p.case.conditions)
 
 
 def test_speed_error_report_writes_the_named_keys(tmp_path, monkeypatch):

@@ -12,6 +12,10 @@ ratio against wall time and particle count. ``speed_error.json``:
     ramped
         the same far-field measures for the points with the loading ramped up, and
         profile_roughness_far (the amplitude of particle-scale noise, report/plate_hole.py)
+    total
+        the ramped points run in the total Lagrangian form (physics/total_lagrangian.py):
+        radius, particles, wall_seconds, both errors, surface_ratio, roughness and
+        both orders
     profile_rms_error_fem_far, frame_rms_error_fem_far_median, convergence_order_far
         the error clear of the surface layer (1.5 R <= x <= 3 R), time-averaged and
         frame by frame (report/plate_hole.py), and its order
@@ -64,6 +68,7 @@ def _points():
             "kernel": spec.get("kernel", {}).get("kind", "cubic_spline"),
             "cfl": float(spec.get("time", {}).get("cfl", 0.3)),
             "loading": "ramped" if any(c.get("schedule") for c in spec.get("conditions", [])) else "step",
+            "formulation": spec.get("physics", {}).get("formulation", "updated"),
             "particles": a["particles"],
             "steps": a["steps"],
             "wall_seconds": float(ds.attrs["wall_seconds"]),
@@ -120,11 +125,13 @@ def report(name, out_dir):
     import matplotlib.pyplot as plt
 
     pts = _points()
-    def is_main(p, loading="step"):
-        return p["kernel"] == "cubic_spline" and abs(p["cfl"] - 0.3) < 1e-12 and p["loading"] == loading
+    def is_main(p, loading="step", formulation="updated"):
+        return (p["kernel"] == "cubic_spline" and abs(p["cfl"] - 0.3) < 1e-12 and p["loading"] == loading
+                and p["formulation"] == formulation)
 
     main = sorted((p for p in pts.values() if is_main(p)), key=lambda p: -p["spacing"])
     ramped = sorted((p for p in pts.values() if is_main(p, "ramped")), key=lambda p: -p["spacing"])
+    total = sorted((p for p in pts.values() if is_main(p, "ramped", "total")), key=lambda p: -p["spacing"])
     data = {
         "radius": [p["radius"] for p in main],
         "particles": [p["particles"] for p in main],
@@ -149,11 +156,27 @@ def report(name, out_dir):
             "convergence_order_far": convergence_order([p["spacing"] for p in ramped],
                                                        [p["profile_rms_error_fem_far"] for p in ramped]),
         }
+    if total:
+        data["total"] = {
+            "radius": [p["radius"] for p in total],
+            "particles": [p["particles"] for p in total],
+            "wall_seconds": [p["wall_seconds"] for p in total],
+            "profile_rms_error_fem": [p["profile_rms_error_fem"] for p in total],
+            "surface_ratio": [p["surface_ratio"] for p in total],
+            "profile_rms_error_fem_far": [p["profile_rms_error_fem_far"] for p in total],
+            "frame_rms_error_fem_far_median": [p["frame_rms_error_fem_far_median"] for p in total],
+            "profile_roughness_far": [p["profile_roughness_far"] for p in total],
+            "convergence_order": convergence_order([p["spacing"] for p in total],
+                                                   [p["profile_rms_error_fem"] for p in total]),
+            "convergence_order_far": convergence_order([p["spacing"] for p in total],
+                                                       [p["profile_rms_error_fem_far"] for p in total]),
+        }
     pdf = out_dir / "speed_error.pdf"
     series = {}
     for nm, p in pts.items():
         label = (f"{'Wendland C2' if p['kernel'] == 'wendland_c2' else 'cubic spline'}, CFL {p['cfl']}"
-                 + (", ramped loading" if p["loading"] == "ramped" else ""))
+                 + (", ramped loading" if p["loading"] == "ramped" else "")
+                 + (", total Lagrangian" if p["formulation"] == "total" else ""))
         series.setdefault(label, []).append(p)
     with pdf_pages(pdf) as pages:
         for xkey, xlabel in (("wall_seconds", "wall time [s]"), ("particles", "particles")):
@@ -189,6 +212,12 @@ def report(name, out_dir):
             ax.loglog(nr, data["ramped"]["profile_rms_error_fem_far"], "s--", label="ramped loading: 1.5R..3R, time-averaged")
             ax.loglog(nr, data["ramped"]["frame_rms_error_fem_far_median"], "x--", label="ramped loading: single frames")
             ax.loglog(nr, data["ramped"]["profile_roughness_far"], "d:", label="ramped loading: particle-scale roughness")
+        if total:
+            nt = data["total"]["particles"]
+            ax.loglog(nt, data["total"]["profile_rms_error_fem_far"], "s-", color="k",
+                      label="total Lagrangian, ramped: 1.5R..3R, time-averaged")
+            ax.loglog(nt, data["total"]["profile_roughness_far"], "d-", color="0.5",
+                      label="total Lagrangian, ramped: particle-scale roughness")
         for x_, e_, r_ in zip(n, data["profile_rms_error_fem"], data["radius"]):
             ax.annotate(f"R={r_:.0f}dx", (x_, e_), fontsize=6)
         ax.set_xlabel("particles")

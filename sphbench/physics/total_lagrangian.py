@@ -1,0 +1,102 @@
+"""Total Lagrangian form (optional, ``physics.formulation = "total"``): the kernel
+is taken in the reference configuration, once, so particles never change
+neighbours and the tensile instability of the updated form (issue 7: the plate
+at R = 80 dx, the 40 dx plate in tension past t = 500) has nothing to act on.
+Not in the thesis's schemes; it cites the total Lagrangian form as the remedy.
+
+With X the positions at t = 0, V0_b = m_b / rho0_b and grad0 W_ab = grad W(X_a - X_b)
+(on the list built once, at t = 0), every particle keeps
+
+    M_a   = sum_b V0_b (X_b - X_a) (x) grad0 W_ab,    B_a = M_a^-1   (once)
+    Fr_a  = sum_b V0_b (x_b - x_a) (x) grad0 W_ab,    F_a = Fr_a B_a  (every step)
+    dFr_a = sum_b V0_b (v_b - v_a) (x) grad0 W_ab
+
+so F is exact for any affine motion, surface included (F = I at t = 0). The
+material model is the updated form's, unchanged: the velocity gradient
+L = dF F^-1 = dFr Fr^-1 (B cancels) drives the Jaumann/Hooke update of the Cauchy
+stress sigma and d rho/dt = -rho tr L. The momentum equation is the reference one,
+
+    dv_a/dt = sum_b m_b (T_a + T_b) grad0 W_ab,   T = P B / rho0^2,   P = J sigma F^-T,
+
+in the symmetric pair form of the corrected updated scheme, so linear momentum is
+conserved to round-off (for bodies of one rho0 this is the usual
+sum_b V0_a V0_b (P_a B_a + P_b B_b) grad0 W_ab / m_a).
+
+The pair loops read grad0 W and W0 from the list's cache instead of evaluating the
+kernel: no square root or division per pair. Viscosity (Monaghan) acts on the
+current positions and velocities along grad0 W, which is the reference-frame
+version for small rotations. Not offered with artificial stress (nothing to
+correct) or the gradient correction (built in), nor across bodies in contact
+(the reference list would bond them): the spec says so.
+"""
+from .base import Term
+
+
+class TotalLagrangian(Term):
+    total_lagrangian = True
+
+    def scene_arrays(self, scene):
+        import numpy as np
+
+        n, d = scene.n, scene.dim
+        return {"Vtl": scene.m / scene.rho0, "Ftl": np.zeros((n, d, d)), "Btl": np.zeros((n, d, d))}
+
+    def pass1_init(self, d):
+        return "\n".join(f"Fr{a}{b} = 0.0" for a in range(d) for b in range(d))
+
+    def pass1_pair(self, d):
+        # x_b - x_a = -d; the stack has set vol = V0_b and g = grad0 W_ab
+        return "\n".join(f"Fr{a}{b} -= vol * d{a} * g{b}" for a in range(d) for b in range(d))
+
+    def pass1_store(self, d):
+        lines = [f"Ftl[i, {a}, {b}] = Fr{a}{b}" for a in range(d) for b in range(d)]
+        lines += _inverse("Fr", "Ri", d)
+        # L = dFr Fr^-1 (dFr is the stack's L{a}{b}: sum V0_b (v_b - v_a) (x) grad0 W)
+        for a in range(d):
+            for b in range(d):
+                lines.append(f"L[i, {a}, {b}] = " + " + ".join(f"L{a}{c} * Ri{c}{b}" for c in range(d)))
+        lines.append("drho[i] = -rhoi * (" + " + ".join(f"L[i, {a}, {a}]" for a in range(d)) + ")")
+        return "\n".join(lines)
+
+    def update_sigma(self, d):
+        # F = Fr B, J = det F, P = J sigma F^-T, sr2 <- P B / rho0^2 (sigma = sig[i])
+        lines = [f"tf{a}{b} = " + " + ".join(f"Ftl[i, {a}, {c}] * Btl[i, {c}, {b}]" for c in range(d))
+                 for a in range(d) for b in range(d)]
+        lines += _inverse("tf", "tfi", d, det="tJ")
+        lines += [f"tp{a}{b} = tJ * (" + " + ".join(f"sig[i, {a}, {c}] * tfi{b}{c}" for c in range(d)) + ")"
+                  for a in range(d) for b in range(d)]
+        lines.append("tr0 = 1.0 / (rho0[i] * rho0[i])")
+        lines += [f"sr2[i, {a}, {b}] = tr0 * (" + " + ".join(f"tp{a}{c} * Btl[i, {c}, {b}]" for c in range(d)) + ")"
+                  for a in range(d) for b in range(d)]
+        return "\n".join(lines)
+
+
+def _inverse(m: str, out: str, d: int, det: str = "") -> list[str]:
+    """Source for out = m^-1 (and det = det m if named) of a d x d matrix held in
+    scalars {m}{a}{b}; an (unphysical) singular m leaves out = I."""
+    dv = det or f"{out}_det"
+    if d == 2:
+        lines = [f"{dv} = {m}00 * {m}11 - {m}01 * {m}10"]
+        cof = {(0, 0): f"{m}11", (0, 1): f"-{m}01", (1, 0): f"-{m}10", (1, 1): f"{m}00"}
+    else:
+        lines = [f"{dv} = ({m}00 * ({m}11 * {m}22 - {m}12 * {m}21) - {m}01 * ({m}10 * {m}22 - {m}12 * {m}20)"
+                 f" + {m}02 * ({m}10 * {m}21 - {m}11 * {m}20))"]
+        cof = {}
+        for a in range(3):
+            for b in range(3):
+                r = [k for k in range(3) if k != b]  # rows of m left when column a is taken out (transposed)
+                c = [k for k in range(3) if k != a]
+                sign = "" if (a + b) % 2 == 0 else "-"
+                cof[(a, b)] = f"{sign}({m}{r[0]}{c[0]} * {m}{r[1]}{c[1]} - {m}{r[0]}{c[1]} * {m}{r[1]}{c[0]})"
+    lines.append(f"{out}_s = 1.0 / {dv} if {dv} != 0.0 else 0.0")
+    for a in range(d):
+        for b in range(d):
+            eye = "1.0" if a == b else "0.0"
+            lines.append(f"{out}{a}{b} = {cof[(a, b)]} * {out}_s if {dv} != 0.0 else {eye}")
+    return lines
+
+
+def build(case):
+    if getattr(case.physics, "formulation", "updated") != "total":
+        return None
+    return TotalLagrangian("total_lagrangian", arrays=("Vtl", "Ftl", "Btl"), keeps_sr2_symmetric=False)

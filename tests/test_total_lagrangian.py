@@ -1,0 +1,83 @@
+"""The total Lagrangian form (physics/total_lagrangian.py) on a few particles."""
+import numpy as np
+import pytest
+
+from sphbench.catalogue import validate
+from sphbench.integrate import Simulation
+from tests.helpers import block_case
+
+pytestmark = pytest.mark.usefixtures("one_thread")
+
+A = np.array([[1.01, 0.004], [-0.003, 0.995]])  # x = A X
+W = np.array([[0.002, -0.001], [0.003, 0.0005]])  # v = W X
+
+
+def _moved(physics=None):
+    sim = Simulation(block_case(8, 8, physics={"formulation": "total", **(physics or {})}))
+    sim.rebuild()
+    st, sc = sim.state, sim.scene
+    st.x[:] = sc.x @ A.T
+    st.v[:] = sc.x @ W.T
+    extra = [st.extra[a] for a in sc.stack.arrays]
+    sim.mod.pass1(st.x, st.v, sc.m, st.rho, *sim.nlist, sim.pw, sc.h, sc.wfac, sim.prm, st.L, st.drho, st.xs, *extra)
+    return sim
+
+
+def test_deformation_gradient_and_velocity_gradient_exact_for_an_affine_motion():
+    """F = Fr B is A at every particle, surface and corners included, and
+    L = dF F^-1 = W A^-1; the density rate is -rho tr L."""
+    sim = _moved()
+    st = sim.state
+    F = np.einsum("nab,nbc->nac", st.extra["Ftl"], st.extra["Btl"])
+    np.testing.assert_allclose(F, np.broadcast_to(A, F.shape), atol=1e-12)
+    L = W @ np.linalg.inv(A)
+    np.testing.assert_allclose(st.L, np.broadcast_to(L, st.L.shape), atol=1e-12)
+    np.testing.assert_allclose(st.drho, -st.rho * np.trace(L), atol=1e-12)
+
+
+def test_pair_tensor_is_the_first_piola_kirchhoff_stress_on_the_reference_gradient():
+    """After the update, sr2 = P B / rho0^2 with P = J sigma F^-T (J = det F)."""
+    sim = _moved()
+    st, sc = sim.state, sim.scene
+    st.S[:, 0, 0], st.S[:, 0, 1], st.S[:, 1, 0], st.S[:, 1, 1] = 0.01, 0.002, 0.002, -0.004
+    zero = np.zeros_like(st.L)
+    extra = [st.extra[a] for a in sc.stack.arrays]
+    sim.mod.update(0.0, sim.prm, zero, np.zeros(sc.n), st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2,
+                   st.x, st.v, sc.m, sc.cs, sim.Q, *extra)
+    sig = st.S[0, :2, :2]  # rho = rho0: no pressure
+    P = np.linalg.det(A) * sig @ np.linalg.inv(A).T
+    want = np.einsum("ab,nbc->nac", P, st.extra["Btl"]) / sc.rho0[:, None, None] ** 2
+    np.testing.assert_allclose(st.sr2, want, rtol=1e-12, atol=1e-18)
+
+
+def test_lists_are_kept_and_momentum_is_conserved():
+    """A spinning, shearing disc: the reference list is never rebuilt and the linear
+    momentum stays at its initial value to round-off (viscosity on)."""
+    d = {
+        "name": "tl_disc", "spacing": 1.0,
+        "bodies": [{"name": "a", "geometry": {"shape": {"kind": "disc", "centre": [0, 0], "radius": 5}},
+                    "velocity": [0.01, -0.02]}],
+        "physics": {"formulation": "total", "viscosity": {"alpha": 1.0, "beta": 1.0}},
+        "time": {"steps": 200}, "output": {"frames": 2},
+    }
+    case = validate(d, "test")
+    sim = Simulation(case)
+    sim.rebuild()
+    rng = np.random.default_rng(2)
+    sim.state.v += 0.003 * rng.normal(size=sim.state.v.shape)
+    p0 = (sim.scene.m[:, None] * sim.state.v).sum(0)
+    r = sim.run(None)
+    assert r.status == "complete" and r.rebuilds == 1
+    ds = r.dataset
+    p = np.stack([ds.momentum_x.values, ds.momentum_y.values], 1)
+    assert np.abs(p - p0).max() < 1e-14
+    assert ds.kinetic_energy.values[-1] < ds.kinetic_energy.values[0]  # the viscosity did work
+
+
+@pytest.mark.parametrize("physics,field", [
+    ({"artificial_stress": {"n": 4}}, "physics.artificial_stress"),
+    ({"gradient_correction": True}, "physics.gradient_correction"),
+])
+def test_spec_rejects_terms_the_total_form_does_not_use(physics, field):
+    with pytest.raises(Exception, match=field.replace(".", r"\.")):
+        block_case(4, 4, physics={"formulation": "total", **physics})

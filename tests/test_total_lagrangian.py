@@ -12,8 +12,9 @@ A = np.array([[1.01, 0.004], [-0.003, 0.995]])  # x = A X
 W = np.array([[0.002, -0.001], [0.003, 0.0005]])  # v = W X
 
 
-def _moved(physics=None):
-    sim = Simulation(block_case(8, 8, physics={"formulation": "total", **(physics or {})}))
+def _affine(case, A, W):
+    """The scene of case moved to x = A X with v = W X, after one pass 1."""
+    sim = Simulation(case)
     sim.rebuild()
     st, sc = sim.state, sim.scene
     st.x[:] = sc.x @ A.T
@@ -21,6 +22,10 @@ def _moved(physics=None):
     extra = [st.extra[a] for a in sc.stack.arrays]
     sim.mod.pass1(st.x, st.v, sc.m, st.rho, *sim.nlist, sim.pw, sc.h, sc.wfac, sim.prm, st.L, st.drho, st.xs, *extra)
     return sim
+
+
+def _moved(physics=None):
+    return _affine(block_case(8, 8, physics={"formulation": "total", **(physics or {})}), A, W)
 
 
 def test_deformation_gradient_and_velocity_gradient_exact_for_an_affine_motion():
@@ -81,3 +86,17 @@ def test_lists_are_kept_and_momentum_is_conserved():
 def test_spec_rejects_terms_the_total_form_does_not_use(physics, field):
     with pytest.raises(Exception, match=field.replace(".", r"\.")):
         block_case(4, 4, physics={"formulation": "total", **physics})
+
+
+def test_deformation_gradient_exact_in_3d():
+    A3 = np.array([[1.01, 0.004, -0.002], [-0.003, 0.995, 0.001], [0.002, 0.0, 1.003]])
+    W3 = np.array([[0.002, -0.001, 0.0], [0.003, 0.0005, -0.001], [0.0, 0.001, -0.002]])
+    case = validate({
+        "name": "block3", "dimension": 3, "spacing": 1.0,
+        "bodies": [{"name": "b", "geometry": {"shape": {"kind": "rectangle", "origin": [0, 0, 0], "size": [5, 5, 5]}}}],
+        "physics": {"formulation": "total"}, "time": {"steps": 1}, "output": {"frames": 1},
+    }, "test")
+    st = _affine(case, A3, W3).state
+    F = np.einsum("nab,nbc->nac", st.extra["Ftl"], st.extra["Btl"])
+    np.testing.assert_allclose(F, np.broadcast_to(A3, F.shape), atol=1e-12)
+    np.testing.assert_allclose(st.L, np.broadcast_to(W3 @ np.linalg.inv(A3), st.L.shape), atol=1e-12)

@@ -27,7 +27,9 @@ kernel: no square root or division per pair. Viscosity (Monaghan) acts on the
 current positions and velocities along grad0 W, which is the reference-frame
 version for small rotations. Not offered with artificial stress (nothing to
 correct) or the gradient correction (built in), nor across bodies in contact
-(the reference list would bond them): the spec says so.
+(the reference list would bond them): the spec says so. The list of t = 0 is the
+only interaction: bodies that are apart at t = 0 never meet, and particles that
+were neighbours stay bonded however far they move (no fracture).
 """
 from .base import Term
 

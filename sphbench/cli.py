@@ -197,6 +197,8 @@ def _has_runs(name):
 
 @app.command()
 def bench(case: str = typer.Argument("plate_hole"),
+          variant: Optional[str] = typer.Option(None, "--variant",
+                                                help="the variant to time (default: the case's first)"),
           steps: int = typer.Option(200, "--steps", help="steps per timed repeat"),
           repeats: int = typer.Option(5, "--repeats", help="timed repeats (median reported)"),
           threads: Optional[int] = typer.Option(None, "--threads"),
@@ -207,7 +209,7 @@ def bench(case: str = typer.Argument("plate_hole"),
     from .runner import set_threads
 
     set_threads(threads)
-    c = _cases(case, None, set_, None)[0]
+    c = _cases(case, variant, set_, None)[0]
     res = bench_case(c, steps=steps, repeats=repeats)
     from . import store
     from .bench import save

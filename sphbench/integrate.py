@@ -115,6 +115,19 @@ class Simulation:
         self.pw = np.zeros((sc.dim + 1, len(self.nlist[1])))
         self.mod.tl_reference(sc.x, self.nlist[0], self.nlist[1], sc.h, sc.wfac, st.extra["Vtl"], self.pw,
                               st.extra["Btl"])
+        # two bodies that interact by the kernel but have no pair at t = 0 never meet here
+        start, idx = self.nlist
+        bi = np.repeat(sc.body, np.diff(start))
+        linked = set(zip(bi.tolist(), sc.body[idx].tolist()))
+        nb = len(sc.body_names)
+        for a in range(nb):
+            for b in range(a + 1, nb):
+                if sc.kernel_mask[a, b] and (a, b) not in linked:
+                    import sys
+
+                    print(f"warning: bodies {sc.body_names[a]!r} and {sc.body_names[b]!r} are apart at t = 0: "
+                          "with physics.formulation = 'total' they never interact (use 'updated' for bodies "
+                          "that meet)", file=sys.stderr)
 
     @property
     def pairs(self) -> int:

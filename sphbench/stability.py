@@ -206,6 +206,14 @@ def _friction_case() -> Case:
         raise LookupError(f"needs the friction case of issue 3 ({e})") from None
 
 
+def _total(variant: str, name: str) -> Case:
+    """A.4's spinning ball in the total Lagrangian form (physics/total_lagrangian.py):
+    no artificial stress, no separate gradient correction (both refused with it)."""
+    base = resolve("angular_momentum", variant)
+    return _derived(base, name, {"physics": {"formulation": "total", "artificial_stress": False,
+                                             "gradient_correction": False}})
+
+
 SUITE: list[SuiteCase] = [
     SuiteCase("slowest_impact", "A.3 at 0.0001c, M_A/M_B = 10, kernel contact (the thesis's rip-apart case, Fig 3.10)",
               lambda: resolve("linear_momentum", "u0.0001c")),
@@ -232,6 +240,10 @@ SUITE: list[SuiteCase] = [
               lambda: _light_ball(True)),
     SuiteCase("light_ball_no_art_stress", "the same ball without artificial stress",
               lambda: _light_ball(False)),
+    SuiteCase("spin_total_lagrangian", "A.4 at omega 0.01, XSPH off, total Lagrangian form",
+              lambda: _total("elastic_xsph0", "spin_total_lagrangian")),
+    SuiteCase("large_spin_total_lagrangian", "A.4 as written (omega 0.1, rim speed ~c), total Lagrangian form",
+              lambda: _total("appendix_xsph0", "large_spin_total_lagrangian")),
 ]
 
 

@@ -146,6 +146,8 @@ class Stack:
         # the total Lagrangian form (physics/total_lagrangian.py) changes the base loops
         self.total = any(getattr(t, "total_lagrangian", False) for t in self.terms)
         for t in self.terms:
+            t.in_total_form = self.total
+        for t in self.terms:
             t.symmetric_pair_tensor = self.symmetric
 
     # ------------------------------------------------------------ parameters

@@ -100,3 +100,29 @@ def test_deformation_gradient_exact_in_3d():
     F = np.einsum("nab,nbc->nac", st.extra["Ftl"], st.extra["Btl"])
     np.testing.assert_allclose(F, np.broadcast_to(A3, F.shape), atol=1e-12)
     np.testing.assert_allclose(st.L, np.broadcast_to(W3 @ np.linalg.inv(A3), st.L.shape), atol=1e-12)
+
+
+def test_bodies_apart_at_the_start_are_warned_about(capsys):
+    d = {
+        "name": "two", "spacing": 1.0,
+        "bodies": [{"name": "a", "geometry": {"shape": {"kind": "disc", "centre": [0, 0], "radius": 3}}},
+                   {"name": "b", "geometry": {"shape": {"kind": "disc", "centre": [20, 0], "radius": 3}}}],
+        "physics": {"formulation": "total"}, "time": {"steps": 1}, "output": {"frames": 1},
+    }
+    Simulation(validate(d, "test")).rebuild()
+    assert "'a' and 'b' are apart at t = 0" in capsys.readouterr().err
+
+
+def test_viscosity_acts_in_the_current_configuration_of_a_spinning_disc():
+    """A disc spinning at omega 0.01 with Monaghan viscosity: the pair pressure enters
+    through G = F^-T B / J, so energy stays put (applied along the reference gradient
+    as it stands, the disc blew up at step 631, within half a turn)."""
+    d = {
+        "name": "tl_spin", "spacing": 1.0,
+        "bodies": [{"name": "a", "geometry": {"shape": {"kind": "disc", "centre": [0, 0], "radius": 10}}, "spin": 0.01}],
+        "physics": {"formulation": "total", "viscosity": {"alpha": 1.0, "beta": 1.0}},
+        "time": {"steps": 1000}, "output": {"frames": 2},
+    }
+    r = Simulation(validate(d, "test")).run(None)
+    E = r.dataset.kinetic_energy.values + r.dataset.strain_energy.values
+    assert r.status == "complete" and abs(E[-1] / E[0] - 1) < 0.05

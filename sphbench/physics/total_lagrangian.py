@@ -23,9 +23,14 @@ conserved to round-off (for bodies of one rho0 this is the usual
 sum_b V0_a V0_b (P_a B_a + P_b B_b) grad0 W_ab / m_a).
 
 The pair loops read grad0 W and W0 from the list's cache instead of evaluating the
-kernel: no square root or division per pair. Viscosity (Monaghan) acts on the
-current positions and velocities along grad0 W, which is the reference-frame
-version for small rotations. Not offered with artificial stress (nothing to
+kernel: no square root or division per pair. Viscosity (Monaghan) is computed from
+the current positions and velocities and enters as the pressure it is in the
+current configuration. The updated form's pair term -Pi_ab I stands for a stress
+sigma = -Pi_ab rho^2 I; its reference counterpart P B / rho0^2 with P = J sigma F^-T
+and rho = rho0 / J is -Pi_ab G, G = F^-T B / J, averaged over the pair:
+t -= Pi_ab (G_a + G_b) / 2. Applied along grad0 W unchanged instead, it pushed a
+spinning disc (omega 0.01) across its current pair directions and the disc blew
+up within half a turn (measured; the stability suite's spin_total_lagrangian). Not offered with artificial stress (nothing to
 correct) or the gradient correction (built in), nor across bodies in contact
 (the reference list would bond them): the spec says so. The list of t = 0 is the
 only interaction: bodies that are apart at t = 0 never meet, and particles that
@@ -41,7 +46,8 @@ class TotalLagrangian(Term):
         import numpy as np
 
         n, d = scene.n, scene.dim
-        return {"Vtl": scene.m / scene.rho0, "Ftl": np.zeros((n, d, d)), "Btl": np.zeros((n, d, d))}
+        return {"Vtl": scene.m / scene.rho0, "Ftl": np.zeros((n, d, d)), "Btl": np.zeros((n, d, d)),
+                "Gtl": np.zeros((n, d, d))}
 
     def pass1_init(self, d):
         return "\n".join(f"Fr{a}{b} = 0.0" for a in range(d) for b in range(d))
@@ -69,6 +75,11 @@ class TotalLagrangian(Term):
                   for a in range(d) for b in range(d)]
         lines.append("tr0 = 1.0 / (rho0[i] * rho0[i])")
         lines += [f"sr2[i, {a}, {b}] = tr0 * (" + " + ".join(f"tp{a}{c} * Btl[i, {c}, {b}]" for c in range(d)) + ")"
+                  for a in range(d) for b in range(d)]
+        # G = F^-T B / J, for the viscosity's pair pressure (viscosity.py subtracts
+        # pi_ab (G_a + G_b) / 2 instead of pi_ab I; see the module doc)
+        lines.append("tJi = 1.0 / tJ if tJ != 0.0 else 0.0")
+        lines += [f"Gtl[i, {a}, {b}] = tJi * (" + " + ".join(f"tfi{c}{a} * Btl[i, {c}, {b}]" for c in range(d)) + ")"
                   for a in range(d) for b in range(d)]
         return "\n".join(lines)
 
@@ -101,4 +112,4 @@ def _inverse(m: str, out: str, d: int, det: str = "") -> list[str]:
 def build(case):
     if getattr(case.physics, "formulation", "updated") != "total":
         return None
-    return TotalLagrangian("total_lagrangian", arrays=("Vtl", "Ftl", "Btl"), keeps_sr2_symmetric=False)
+    return TotalLagrangian("total_lagrangian", arrays=("Vtl", "Ftl", "Btl", "Gtl"), keeps_sr2_symmetric=False)

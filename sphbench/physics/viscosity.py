@@ -10,7 +10,13 @@ from .base import Term
 class Viscosity(Term):
     def pass2_pair(self, d):
         vr = " + ".join(f"(vi{a} - v[j, {a}]) * d{a}" for a in range(d))
-        diag = "\n".join(f"t{a}{a} -= pi_ab" for a in range(d))
+        if getattr(self, "in_total_form", False):
+            # the total Lagrangian form (total_lagrangian.py): the pair's pressure Pi_ab of
+            # the current configuration, per unit of the reference gradient
+            diag = "\n".join(f"t{a}{b} -= pi_ab * 0.5 * (Gtl[i, {a}, {b}] + Gtl[j, {a}, {b}])"
+                              for a in range(d) for b in range(d))
+        else:
+            diag = "\n".join(f"t{a}{a} -= pi_ab" for a in range(d))
         return f"""vr = {vr}
 mu_ab = h * min(vr, 0.0) / (r2 + 0.01 * h * h)
 pi_ab = (-P_alpha * 0.5 * (csi + cs[j]) * mu_ab + P_beta * mu_ab * mu_ab) / (0.5 * (rhoi + rho[j]))

@@ -15,6 +15,7 @@ from . import neighbours, store
 from .catalogue import spec_hash, spec_toml
 from .scene import Scene, build_scene
 from .spec import Case
+from .physics.base import Term
 from .stack import diag_columns
 
 STATUS_OK, STATUS_REBUILD, STATUS_UNSTABLE = 0, 1, 2
@@ -137,7 +138,10 @@ class Simulation:
         sc, st, c = self.scene, self.state, self.case
         vlimit = 10.0 * float(sc.cs.max()) + 10.0 * (c.max_initial_speed() + 1e-30)
         dt_fixed = c.time.dt or 0.0
-        half = 0.5 * self.skin if self.skin > 0 and not sc.stack.total else -1.0  # total: never rebuilt
+        # the total form never rebuilds its kernel list; a term's own lists (contact) still
+        # follow the motion, rebuilt when a particle has moved half the skin
+        lists = not sc.stack.total or any(type(t).rebuild is not Term.rebuild for t in sc.stack.terms)
+        half = 0.5 * self.skin if self.skin > 0 and lists else -1.0
         extra = [st.extra[a] for a in sc.stack.arrays]
         return self.mod.advance(
             nsteps, self.t, t_stop, dt_fixed, c.time.cfl, sc.h, sc.wfac, vlimit, half, self.prm,

@@ -461,9 +461,6 @@ class Case(Strict):
                                  "never changes neighbours, so there is no tensile instability to correct); remove it")
             if ph.gradient_correction:
                 raise ValueError("physics.gradient_correction: built into formulation = 'total'; remove it")
-            if any(it.mode == "contact" for it in self.interactions):
-                raise ValueError("physics.formulation: 'total' is not offered with contact between bodies "
-                                 "(the kernel list of t = 0 would bond them); use 'updated'")
         for sec in ("plasticity", "damage"):
             for nm in getattr(getattr(self.physics, sec), "bodies", None) or []:
                 if nm not in names:

@@ -126,3 +126,25 @@ def test_viscosity_acts_in_the_current_configuration_of_a_spinning_disc():
     r = Simulation(validate(d, "test")).run(None)
     E = r.dataset.kinetic_energy.values + r.dataset.strain_energy.values
     assert r.status == "complete" and abs(E[-1] / E[0] - 1) < 0.05
+
+
+def test_bodies_in_contact_meet_through_the_contact_term():
+    """Total form with penalty contact: the contact lists follow the motion (rebuilt on
+    the skin), so a disc thrown at another one pushes it; the kernel list of t = 0 has
+    no pair between them (contact bodies are not kernel-bonded), so no warning either."""
+    d = {
+        "name": "tl_contact", "spacing": 1.0,
+        "bodies": [{"name": "a", "geometry": {"shape": {"kind": "disc", "centre": [0, 0], "radius": 4}}, "velocity": [0.05, 0]},
+                   {"name": "b", "geometry": {"shape": {"kind": "disc", "centre": [10, 0], "radius": 4}}}],
+        "interactions": [{"bodies": ["a", "b"], "mode": "contact"}],
+        "physics": {"formulation": "total", "viscosity": {"alpha": 1.0}},
+        "time": {"t_end": 120.0}, "output": {"frames": 4},
+    }
+    r = Simulation(validate(d, "test")).run(None)
+    ds = r.dataset
+    b = ds.body.values == 1
+    vb = ds.velocity.values[-1][b, 0].mean()
+    assert r.status == "complete" and vb > 0.02  # b was pushed along
+    xa = ds.position.values[-1][~b, 0].max()
+    xb = ds.position.values[-1][b, 0].min()
+    assert xb - xa > 0.5  # and a did not pass into it

@@ -31,10 +31,11 @@ and rho = rho0 / J is -Pi_ab G, G = F^-T B / J, averaged over the pair:
 t -= Pi_ab (G_a + G_b) / 2. Applied along grad0 W unchanged instead, it pushed a
 spinning disc (omega 0.01) across its current pair directions and the disc blew
 up within half a turn (measured; the stability suite's spin_total_lagrangian). Not offered with artificial stress (nothing to
-correct) or the gradient correction (built in), nor across bodies in contact
-(the reference list would bond them): the spec says so. The list of t = 0 is the
-only interaction: bodies that are apart at t = 0 never meet, and particles that
-were neighbours stay bonded however far they move (no fracture).
+correct) or the gradient correction (built in): the spec says so. The kernel list of
+t = 0 bonds only bodies that interact by the kernel: bodies that are apart at t = 0
+never meet through it (a run warns), and particles that were neighbours stay
+bonded however far they move (no fracture). Bodies in ``contact`` meet through the
+contact term, whose own lists follow the current positions as in the updated form.
 """
 from .base import Term
 

@@ -113,7 +113,7 @@ class Simulation:
         self.rebuilds += 1
         sc, st = self.scene, self.state
         self.nlist = neighbours.build(sc.x, sc.body, sc.kernel_mask, 2.0 * sc.h)
-        self.pw = np.zeros((sc.dim + 1, len(self.nlist[1])))
+        self.pw = np.zeros((2 * sc.dim + 1, len(self.nlist[1])))
         self.mod.tl_reference(sc.x, self.nlist[0], self.nlist[1], sc.h, sc.wfac, st.extra["Vtl"], self.pw,
                               st.extra["Btl"])
         # two bodies that interact by the kernel but have no pair at t = 0 never meet here

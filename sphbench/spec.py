@@ -325,6 +325,12 @@ class Damping(Strict):
     rate: float = Field(gt=0, description="damping rate c, 1/time")
 
 
+class Hourglass(Strict):
+    """Hourglass control of the total Lagrangian form (physics/total_lagrangian.py)."""
+
+    alpha: float = Field(10.0, gt=0, description="strength of the pair penalty on F X_ab - x_ab, in units of E")
+
+
 class Physics(Strict):
     viscosity: Optional[Viscosity] = Viscosity()
     xsph: Optional[XSPH] = None
@@ -340,6 +346,9 @@ class Physics(Strict):
         "updated", description="'updated': the thesis's SPH, kernel on the current positions; 'total': "
         "the total Lagrangian form, kernel on the positions at t = 0, no change of neighbours, hence no "
         "tensile instability (physics/total_lagrangian.py)")
+    hourglass: Optional[Hourglass] = Field(
+        None, description="total form only: a pair penalty on the part of each pair's motion that F does not "
+        "describe (the zero-energy modes), Ganzenmueller 2015 (physics/total_lagrangian.py)")
 
     @field_validator("viscosity", "xsph", "artificial_stress", mode="before")
     @classmethod
@@ -461,6 +470,8 @@ class Case(Strict):
                                  "never changes neighbours, so there is no tensile instability to correct); remove it")
             if ph.gradient_correction:
                 raise ValueError("physics.gradient_correction: built into formulation = 'total'; remove it")
+        elif self.physics.hourglass is not None:
+            raise ValueError("physics.hourglass: only for formulation = 'total' (set physics.formulation)")
         for sec in ("plasticity", "damage"):
             for nm in getattr(getattr(self.physics, sec), "bodies", None) or []:
                 if nm not in names:

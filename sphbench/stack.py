@@ -205,7 +205,7 @@ class Stack:
         if self.total:
             # total Lagrangian (physics/total_lagrangian.py): grad0 W and W0 were cached
             # once, per entry, by tl_reference; vol is the reference volume
-            rows = d + 1
+            rows = 2 * d + 1  # grad0 W, W0, X_a - X_b
             kern = "\n".join(f"g{a} = pw{a}[k]" for a in rng) + (f"\nfw = pw{d}[k]" if self.needs_w else "")
             vol = "vol = Vtl[j]"
         else:
@@ -418,7 +418,8 @@ ARRAYS = {self.arrays!r}
 
     def _tl_reference(self, f, df, extra) -> str:
         """The total Lagrangian form's set-up, run once on the reference positions X:
-        grad0 W per list entry into pw[0:d], W0's shape value into pw[d], and
+        grad0 W per list entry into pw[0:d], W0's shape value into pw[d], X_a - X_b into
+        pw[d+1:2d+1], and
         B = M^-1 per particle (M = sum_b V0_b (X_b - X_a) (x) grad0 W_ab; I if singular)."""
         from .physics.total_lagrangian import _inverse
 
@@ -441,7 +442,7 @@ def tl_reference(X, nstart, nidx, h, wfac, Vtl, pw, Btl):
             q = r * inv_h
             gr = wfac_h * {df}(q) / r if inside else 0.0
 {_ind(chr(10).join(f"pw[{a}, k] = gr * d{a}" for a in rng), 3)}            pw[{d}, k] = {f}(q) if inside else 0.0
-{_ind(chr(10).join(f"M{a}{b} -= Vtl[j] * d{a} * gr * d{b}" for a in rng for b in rng), 3)}{_ind(chr(10).join(inv), 2)}{_ind(chr(10).join(f"Btl[i, {a}, {b}] = I{a}{b}" for a in rng for b in rng), 2)}"""
+{_ind(chr(10).join(f"pw[{d + 1 + a}, k] = d{a}" for a in rng), 3)}{_ind(chr(10).join(f"M{a}{b} -= Vtl[j] * d{a} * gr * d{b}" for a in rng for b in rng), 3)}{_ind(chr(10).join(inv), 2)}{_ind(chr(10).join(f"Btl[i, {a}, {b}] = I{a}{b}" for a in rng for b in rng), 2)}"""
 
     def packed_columns(self) -> int:
         """Columns of the packed neighbour array Q that the step needs."""

@@ -148,3 +148,25 @@ def test_bodies_in_contact_meet_through_the_contact_term():
     xa = ds.position.values[-1][~b, 0].max()
     xb = ds.position.values[-1][b, 0].min()
     assert xb - xa > 0.5  # and a did not pass into it
+
+
+def test_hourglass_control_pulls_a_displaced_particle_back():
+    """One particle moved off an unstressed block: F (fitted to its neighbours) barely
+    sees it, so the stress does little; the hourglass pair force points back to where
+    it came from, and the forces sum to zero."""
+    sim = Simulation(block_case(8, 8, physics={"formulation": "total", "viscosity": False,
+                                               "hourglass": {"alpha": 10.0}}))
+    sim.rebuild()
+    st, sc = sim.state, sim.scene
+    k = 27
+    shift = np.array([0.1, 0.05])
+    st.x[k] += shift
+    sim.advance(1, np.inf, np.zeros((1, len(sim.diag_cols))))
+    a = st.acc[k]
+    assert a @ shift < -0.9 * np.linalg.norm(a) * np.linalg.norm(shift)  # back along the shift
+    np.testing.assert_allclose((sc.m[:, None] * st.acc).sum(0), 0.0, atol=1e-15)
+
+
+def test_hourglass_control_needs_the_total_form():
+    with pytest.raises(Exception, match=r"physics\.hourglass"):
+        block_case(4, 4, physics={"hourglass": {"alpha": 5.0}})

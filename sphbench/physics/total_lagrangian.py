@@ -42,13 +42,38 @@ from .base import Term
 
 class TotalLagrangian(Term):
     total_lagrangian = True
+    hourglass = False
 
     def scene_arrays(self, scene):
         import numpy as np
 
         n, d = scene.n, scene.dim
+        K, G = scene.K, scene.G
         return {"Vtl": scene.m / scene.rho0, "Ftl": np.zeros((n, d, d)), "Btl": np.zeros((n, d, d)),
-                "Gtl": np.zeros((n, d, d))}
+                "Gtl": np.zeros((n, d, d)), "Fcur": np.zeros((n, d, d)),
+                "Etl": 9.0 * K * G / (3.0 * K + G)}  # Young's modulus, for the hourglass control
+
+    def pass2_pair(self, d):
+        if not self.hourglass:
+            return ""
+        # Ganzenmueller (2015): per pair, the part of x_b - x_a that F does not give,
+        # eps^a = F_a X_ab - x_ab (and eps^b), projected on the pair direction,
+        # delta = (eps^a + eps^b) . x_ab / |x_ab|, pulls the pair back along x_ab:
+        # m_a dv_a/dt -= alpha/2 E_ab V0_a V0_b W0_ab / |X_ab|^2 delta x_ab / |x_ab|
+        # (a pair stretched beyond F X_ab has delta < 0 and is pulled together)
+        # (a central pair force, equal and opposite: momentum and angular momentum kept).
+        # Here d = x_a - x_b = -x_ab and the cache holds D0 = X_a - X_b = -X_ab.
+        D = [f"pw{d + 1 + a}[k]" for a in range(d)]
+        lines = ["hr = math.sqrt(r2)", "hir = 1.0 / hr if r2 > 0.0 else 0.0"]
+        lines += [f"hD{a} = {D[a]}" for a in range(d)]
+        lines += [f"he{a} = 2.0 * d{a} - (" + " + ".join(f"(Fcur[i, {a}, {b}] + Fcur[j, {a}, {b}]) * hD{b}" for b in range(d)) + ")"
+                  for a in range(d)]
+        lines.append("hdel = -(" + " + ".join(f"he{a} * d{a}" for a in range(d)) + ") * hir")
+        lines.append("hX2 = " + " + ".join(f"hD{a} * hD{a}" for a in range(d)))
+        lines.append("hiX2 = 1.0 / hX2 if hX2 > 0.0 else 0.0")
+        lines.append("hc = 0.25 * P_alpha * (Etl[i] + Etl[j]) * Vtl[i] * Vtl[j] / m[i] * wfac * fw * hiX2 * hdel * hir")
+        lines += [f"a{a} += hc * d{a}" for a in range(d)]  # -hc r x_ab / |x_ab| = +hc d
+        return "\n".join(lines)
 
     def pass1_init(self, d):
         return "\n".join(f"Fr{a}{b} = 0.0" for a in range(d) for b in range(d))
@@ -71,6 +96,7 @@ class TotalLagrangian(Term):
         # F = Fr B, J = det F, P = J sigma F^-T, sr2 <- P B / rho0^2 (sigma = sig[i])
         lines = [f"tf{a}{b} = " + " + ".join(f"Ftl[i, {a}, {c}] * Btl[i, {c}, {b}]" for c in range(d))
                  for a in range(d) for b in range(d)]
+        lines += [f"Fcur[i, {a}, {b}] = tf{a}{b}" for a in range(d) for b in range(d)]
         lines += _inverse("tf", "tfi", d, det="tJ")
         lines += [f"tp{a}{b} = tJ * (" + " + ".join(f"sig[i, {a}, {c}] * tfi{b}{c}" for c in range(d)) + ")"
                   for a in range(d) for b in range(d)]
@@ -113,4 +139,9 @@ def _inverse(m: str, out: str, d: int, det: str = "") -> list[str]:
 def build(case):
     if getattr(case.physics, "formulation", "updated") != "total":
         return None
-    return TotalLagrangian("total_lagrangian", arrays=("Vtl", "Ftl", "Btl", "Gtl"), keeps_sr2_symmetric=False)
+    hg = case.physics.hourglass
+    t = TotalLagrangian("total_lagrangian", {"alpha": hg.alpha} if hg else {},
+                        arrays=("Vtl", "Ftl", "Btl", "Gtl", "Fcur", "Etl"), keeps_sr2_symmetric=False,
+                        needs_w=hg is not None)
+    t.hourglass = hg is not None
+    return t

@@ -51,6 +51,8 @@ def parse():
     ap.add_argument("--repeats", type=int, default=5, help="timed repeats per code; medians are reported")
     ap.add_argument("--warmup", type=int, default=3, help="untimed steps after compilation (both codes)")
     ap.add_argument("--dt", type=float, default=1e-8, help="time step (the example's and the issue's: 1e-8)")
+    ap.add_argument("--phases", action="store_true",
+                    help="also print sphbench's time per step by phase (sphbench.bench.phase_split) after the timing")
     ap.add_argument("--check", action="store_true",
                     help="instead of timing: put both codes in the same non-trivial state (velocity, density "
                          "and stress fields) and compare their rates of change, particle by particle")
@@ -397,6 +399,12 @@ def main():
     paired = statistics.median(n_s * a / (n_p * b) for a, b in zip(tp, ts))
     print(f"ratio_median_of_repeats={paired:.3g}  (each repeat's sphbench/PySPH, run back to back)")
     print(f"ratio_per_force_evaluation={ratio / 2.0:.3g}  (PySPH's EPEC step evaluates twice)")
+    if ARGS.phases:
+        from sphbench.bench import phase_split
+
+        rate = sb.sim.rebuilds / max(1, ARGS.warmup + 1 + reps * steps)
+        for k, v in phase_split(sb.sim, max(steps // 4, 10), rate, blocks=reps).items():
+            print(f"sphbench_phase_ms_per_step.{k}={1e3 * v:.3f}")
     print(f"ratio={ratio:.3g}")
     return 0
 

@@ -4,6 +4,7 @@ instability and interrupt handling. Plain Python around the generated kernels
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -90,6 +91,11 @@ class Simulation:
         self.skin = case.kernel.skin * sp
         self.nlist = None
         self.xref = None
+        # lists that follow the motion, rebuilt when a particle has moved half the skin: the
+        # kernel list (not in the total form, whose list is that of t = 0) and a term's own
+        # (contact)
+        self.moving_lists = (not self.scene.stack.total
+                             or any(type(t).rebuild is not Term.rebuild for t in self.scene.stack.terms))
 
     # ------------------------------------------------------------ pieces
     def rebuild(self):
@@ -124,8 +130,6 @@ class Simulation:
         for a in range(nb):
             for b in range(a + 1, nb):
                 if sc.kernel_mask[a, b] and (a, b) not in linked:
-                    import sys
-
                     print(f"warning: bodies {sc.body_names[a]!r} and {sc.body_names[b]!r} are apart at t = 0: "
                           "with physics.formulation = 'total' they never interact (use 'updated' for bodies "
                           "that meet)", file=sys.stderr)
@@ -138,10 +142,7 @@ class Simulation:
         sc, st, c = self.scene, self.state, self.case
         vlimit = 10.0 * float(sc.cs.max()) + 10.0 * (c.max_initial_speed() + 1e-30)
         dt_fixed = c.time.dt or 0.0
-        # the total form never rebuilds its kernel list; a term's own lists (contact) still
-        # follow the motion, rebuilt when a particle has moved half the skin
-        lists = not sc.stack.total or any(type(t).rebuild is not Term.rebuild for t in sc.stack.terms)
-        half = 0.5 * self.skin if self.skin > 0 and lists else -1.0
+        half = 0.5 * self.skin if self.skin > 0 and self.moving_lists else -1.0
         extra = [st.extra[a] for a in sc.stack.arrays]
         return self.mod.advance(
             nsteps, self.t, t_stop, dt_fixed, c.time.cfl, sc.h, sc.wfac, vlimit, half, self.prm,

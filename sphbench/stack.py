@@ -208,6 +208,7 @@ class Stack:
             rows = 2 * d + 1  # grad0 W, W0, X_a - X_b
             kern = "\n".join(f"g{a} = pw{a}[k]" for a in rng) + (f"\nfw = pw{d}[k]" if self.needs_w else "")
             vol = "vol = Vtl[j]"
+            dens = ""  # the density rate is -rho tr L, set by the term's pass1_store
         else:
             rows = 2
             kern = f"""# no branch in the loop body (it vectorises): an entry beyond the support
@@ -222,6 +223,7 @@ pw0[k] = gr
 {pwfw}
 {grad}"""
             vol = "vol = m[j] / rho[j]"
+            dens = f"dr -= m[j] * ({' + '.join(f'u{a} * g{a}' for a in rng)})"
         # the rows of the kernel cache as 1D arrays: stores to one 2D array at k and
         # n + k read to the compiler as a possible dependence and keep the loop scalar
         pw_rows = "\n".join(f"pw{r} = pw[{r}]" for r in range(rows))
@@ -238,8 +240,7 @@ def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
 {_ind(chr(10).join(f"L{a}{b} = 0.0" for a in rng for b in rng), 2)}{_ind(self._gather("pass1_init"), 2)}        for k in range(nstart[i], nstart[i + 1]):
             j = nidx[k]
 {_ind(dvec, 3)}            r2 = {r2}
-{_ind(kern, 3)}{_ind(chr(10).join(f"u{a} = v[j, {a}] - vi{a}" for a in rng), 3)}{_ind(vol, 3)}{_ind(chr(10).join(f"L{a}{b} += vol * u{a} * g{b}" for a in rng for b in rng), 3)}            dr -= m[j] * ({" + ".join(f"u{a} * g{a}" for a in rng)})
-{_ind(self._gather("pass1_pair"), 3)}{_ind(chr(10).join(f"L[i, {a}, {b}] = L{a}{b}" for a in rng for b in rng), 2)}        drho[i] = dr
+{_ind(kern, 3)}{_ind(chr(10).join(f"u{a} = v[j, {a}] - vi{a}" for a in rng), 3)}{_ind(vol, 3)}{_ind(chr(10).join(f"L{a}{b} += vol * u{a} * g{b}" for a in rng for b in rng), 3)}{_ind(dens, 3)}{_ind(self._gather("pass1_pair"), 3)}{_ind(chr(10).join(f"L[i, {a}, {b}] = L{a}{b}" for a in rng for b in rng), 2)}        drho[i] = dr
 {_ind(self._gather("pass1_store"), 2)}"""
         if self.total:
             p1 += self._tl_reference(f, df, extra)

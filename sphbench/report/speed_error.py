@@ -121,6 +121,18 @@ def convergence_order(spacing, err) -> float:
     return float(np.polyfit(s, e, 1)[0])
 
 
+_ORDER_OF = {"convergence_order": "profile_rms_error_fem", "convergence_order_far": "profile_rms_error_fem_far"}
+
+
+def _columns(points, keys, orders=()) -> dict:
+    """A series of sweep points (coarsest first) as lists per measure, plus the observed
+    order of each named error (``_ORDER_OF``) against the spacing."""
+    out = {k: [p[k] for p in points] for k in keys}
+    for name in orders:
+        out[name] = convergence_order([p["spacing"] for p in points], [p[_ORDER_OF[name]] for p in points])
+    return out
+
+
 def report(name, out_dir):
     import matplotlib.pyplot as plt
 
@@ -133,44 +145,21 @@ def report(name, out_dir):
     ramped = sorted((p for p in pts.values() if is_main(p, "ramped")), key=lambda p: -p["spacing"])
     total = sorted((p for p in pts.values() if is_main(p, "ramped", "total")), key=lambda p: -p["spacing"])
     data = {
-        "radius": [p["radius"] for p in main],
-        "particles": [p["particles"] for p in main],
-        "wall_seconds": [p["wall_seconds"] for p in main],
-        "profile_rms_error_fem": [p["profile_rms_error_fem"] for p in main],
-        "surface_ratio": [p["surface_ratio"] for p in main],
-        "convergence_order": convergence_order([p["spacing"] for p in main], [p["profile_rms_error_fem"] for p in main]),
-        "profile_rms_error_fem_far": [p["profile_rms_error_fem_far"] for p in main],
-        "frame_rms_error_fem_far_median": [p["frame_rms_error_fem_far_median"] for p in main],
-        "convergence_order_far": convergence_order([p["spacing"] for p in main],
-                                                   [p["profile_rms_error_fem_far"] for p in main]),
+        **_columns(main, ("radius", "particles", "wall_seconds", "profile_rms_error_fem", "surface_ratio",
+                          "profile_rms_error_fem_far", "frame_rms_error_fem_far_median"),
+                   ("convergence_order", "convergence_order_far")),
         "points": pts,
         "dynamic": _dynamic(),
     }
     if ramped:
-        data["ramped"] = {
-            "radius": [p["radius"] for p in ramped],
-            "profile_rms_error_fem": [p["profile_rms_error_fem"] for p in ramped],
-            "profile_rms_error_fem_far": [p["profile_rms_error_fem_far"] for p in ramped],
-            "frame_rms_error_fem_far_median": [p["frame_rms_error_fem_far_median"] for p in ramped],
-            "profile_roughness_far": [p["profile_roughness_far"] for p in ramped],
-            "convergence_order_far": convergence_order([p["spacing"] for p in ramped],
-                                                       [p["profile_rms_error_fem_far"] for p in ramped]),
-        }
+        data["ramped"] = _columns(ramped, ("radius", "profile_rms_error_fem", "profile_rms_error_fem_far",
+                                           "frame_rms_error_fem_far_median", "profile_roughness_far"),
+                                  ("convergence_order_far",))
     if total:
-        data["total"] = {
-            "radius": [p["radius"] for p in total],
-            "particles": [p["particles"] for p in total],
-            "wall_seconds": [p["wall_seconds"] for p in total],
-            "profile_rms_error_fem": [p["profile_rms_error_fem"] for p in total],
-            "surface_ratio": [p["surface_ratio"] for p in total],
-            "profile_rms_error_fem_far": [p["profile_rms_error_fem_far"] for p in total],
-            "frame_rms_error_fem_far_median": [p["frame_rms_error_fem_far_median"] for p in total],
-            "profile_roughness_far": [p["profile_roughness_far"] for p in total],
-            "convergence_order": convergence_order([p["spacing"] for p in total],
-                                                   [p["profile_rms_error_fem"] for p in total]),
-            "convergence_order_far": convergence_order([p["spacing"] for p in total],
-                                                       [p["profile_rms_error_fem_far"] for p in total]),
-        }
+        data["total"] = _columns(total, ("radius", "particles", "wall_seconds", "profile_rms_error_fem",
+                                         "surface_ratio", "profile_rms_error_fem_far",
+                                         "frame_rms_error_fem_far_median", "profile_roughness_far"),
+                                 ("convergence_order", "convergence_order_far"))
     pdf = out_dir / "speed_error.pdf"
     series = {}
     for nm, p in pts.items():

@@ -227,6 +227,11 @@ pw0[k] = gr
         # the rows of the kernel cache as 1D arrays: stores to one 2D array at k and
         # n + k read to the compiler as a possible dependence and keep the loop scalar
         pw_rows = "\n".join(f"pw{r} = pw[{r}]" for r in range(rows))
+        # the pair loops index with unsigned k and j: numba wraps a signed index
+        # (a[-1] is the last element), and that select made every load in the loop
+        # body a gather, the contiguous pw[k] and nidx[k] included. Unsigned, pw and
+        # nidx are plain vector loads and the j rows need no wraparound: both pair
+        # passes take 30% less time on the rings (benchmarks/peer_pysph.py --phases)
         p1 = f"""
 @njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
 def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
@@ -237,8 +242,8 @@ def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
 {_ind(pw_rows, 1)}{_ind(prm, 1)}    for i in prange(n):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
         dr = 0.0
-{_ind(chr(10).join(f"L{a}{b} = 0.0" for a in rng for b in rng), 2)}{_ind(self._gather("pass1_init"), 2)}        for k in range(nstart[i], nstart[i + 1]):
-            j = nidx[k]
+{_ind(chr(10).join(f"L{a}{b} = 0.0" for a in rng for b in rng), 2)}{_ind(self._gather("pass1_init"), 2)}        for k in range(np.uint64(nstart[i]), np.uint64(nstart[i + 1])):
+            j = np.uint64(nidx[k])
 {_ind(dvec, 3)}            r2 = {r2}
 {_ind(kern, 3)}{_ind(chr(10).join(f"u{a} = v[j, {a}] - vi{a}" for a in rng), 3)}{_ind(vol, 3)}{_ind(chr(10).join(f"L{a}{b} += vol * u{a} * g{b}" for a in rng for b in rng), 3)}{_ind(dens, 3)}{_ind(self._gather("pass1_pair"), 3)}{_ind(chr(10).join(f"L[i, {a}, {b}] = L{a}{b}" for a in rng for b in rng), 2)}        drho[i] = dr
 {_ind(self._gather("pass1_store"), 2)}"""
@@ -327,8 +332,8 @@ def pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, pw, h, wfac, prm, acc{extra}):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
         csi = cs[i]
 {_ind(chr(10).join(f"sr2i{a}{b} = sr2[i, {a}, {b}]" for a in rng for b in rng), 2)}{_ind(chr(10).join(f"a{a} = 0.0" for a in rng), 2)}{_ind(self._gather("pass2_init"), 2)}        # no branch in the loop body: a skin entry has gr = fw = 0 and adds nothing
-        for k in range(nstart[i], nstart[i + 1]):
-            j = nidx[k]
+        for k in range(np.uint64(nstart[i]), np.uint64(nstart[i + 1])):
+            j = np.uint64(nidx[k])
 {_ind(body2, 3)}{_ind(chr(10).join(f"acc[i, {a}] = a{a}" for a in rng), 2)}{_ind(self._gather("pass2_store"), 2)}"""
         up = up.replace("PACK_PLACEHOLDER", _ind(pack, 2).rstrip("\n"))
 
@@ -435,8 +440,8 @@ def tl_reference(X, nstart, nidx, h, wfac, Vtl, pw, Btl):
     inv_h = 1.0 / h
     wfac_h = wfac / h
     for i in prange(n):
-{_ind(chr(10).join(f"M{a}{b} = 0.0" for a in rng for b in rng), 2)}        for k in range(nstart[i], nstart[i + 1]):
-            j = nidx[k]
+{_ind(chr(10).join(f"M{a}{b} = 0.0" for a in rng for b in rng), 2)}        for k in range(np.uint64(nstart[i]), np.uint64(nstart[i + 1])):
+            j = np.uint64(nidx[k])
 {_ind(chr(10).join(f"d{a} = X[i, {a}] - X[j, {a}]" for a in rng), 3)}            r2 = {" + ".join(f"d{a} * d{a}" for a in rng)}
             inside = (r2 < supp2) & (r2 > 0.0)
             r = math.sqrt(r2)

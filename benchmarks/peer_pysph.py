@@ -59,6 +59,8 @@ def parse():
     ap.add_argument("--nominal-alpha", action="store_true",
                     help="give sphbench the example's alpha as is; by default alpha is scaled so that the "
                          "viscous pair term equals PySPH's (see below)")
+    ap.add_argument("--skin", type=float, default=None,
+                    help="sphbench's Verlet skin in spacings (kernel.skin; default: the spec default)")
     return ap.parse_args()
 
 
@@ -149,7 +151,7 @@ class PySPHRun:
 
 
 # ------------------------------------------------------------------ sphbench
-def sphbench_spec(app, steps: int, dt: float, nominal_alpha: bool) -> tuple[dict, dict]:
+def sphbench_spec(app, steps: int, dt: float, nominal_alpha: bool, skin: float | None = None) -> tuple[dict, dict]:
     """The example's set-up as a sphbench spec dict (and notes on how it maps)."""
     from pysph.sph.solid_mech.basic import get_speed_of_sound
 
@@ -180,7 +182,7 @@ def sphbench_spec(app, steps: int, dt: float, nominal_alpha: bool) -> tuple[dict
         "description": "PySPH's solid_mech/rings example as a sphbench spec (benchmarks/peer_pysph.py)",
         "dimension": 2,
         "spacing": dx,
-        "kernel": {"kind": "cubic_spline", "h_over_dx": hdx},
+        "kernel": {"kind": "cubic_spline", "h_over_dx": hdx, **({"skin": skin} if skin is not None else {})},
         # the example shifts both rings by +spacing: centres at 0 and 2 * spacing
         "bodies": [ring("left", 0.0, u0), ring("right", 2.0 * s, -u0)],
         # one particle array in PySPH: standard SPH interaction between the rings
@@ -354,7 +356,7 @@ def main():
 
     app, pysph_setup_s = pysph_setup(threads, ARGS.dt, out)
     n_p = app.particles[0].get_number_of_particles()
-    spec, notes = sphbench_spec(app, steps, ARGS.dt, ARGS.nominal_alpha)
+    spec, notes = sphbench_spec(app, steps, ARGS.dt, ARGS.nominal_alpha, ARGS.skin)
     if ARGS.check:
         return check(app, spec)
     case = validate(spec, "peer_pysph")

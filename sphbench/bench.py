@@ -103,7 +103,11 @@ def phase_split(sim: Simulation, steps: int, rebuild_rate: float, blocks: int = 
             m.update(dt, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2,
                      st.x, st.v, sc.m, sc.cs, sim.Q, *extra)
             t2 = time.perf_counter()
-            m.pass2(st.x, st.v, sc.m, st.rho, sc.cs, st.sr2, sim.Q, s, idx, sim.pw, sc.h, sc.wfac, sim.prm, st.acc, *extra)
+            s, idx, mid, mir = sim.lists()
+            m.pass2(st.x, st.v, sc.m, st.rho, sc.cs, st.sr2, sim.Q, s, idx, mid, mir, sim.pw, sim.F, sc.h, sc.wfac,
+                    sim.prm, st.acc, *extra)
+            if sc.stack.split:  # each pair's share for j: part of the acceleration pass
+                m.pass2_reverse(s, mid, mir, sim.F, st.acc)
             t3 = time.perf_counter()
             m.integrate(dt, sim.prm, st.x, st.v, st.acc, st.xs, sc.vmask, sc.vpres, *extra)
             t4 = time.perf_counter()

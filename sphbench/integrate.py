@@ -90,6 +90,9 @@ class Simulation:
         sp = case.spacing
         self.skin = case.kernel.skin * sp
         self.nlist = None
+        self.nsplit = None  # (mid, mirror) of split rows (neighbours.build_split), or None
+        self.F = np.zeros((self.scene.dim, 1))
+        self._work: dict = {}  # buffers the rebuilt lists reuse (neighbours._room, _entries)
         self.xref = None
         # lists that follow the motion, rebuilt when a particle has moved half the skin: the
         # kernel list (not in the total form, whose list is that of t = 0) and a term's own
@@ -104,12 +107,28 @@ class Simulation:
             self._reference_list()  # made once: a later call only refreshes the terms' lists
         else:
             cutoff = 2.0 * sc.h + self.skin
-            self.nlist = neighbours.build(self.state.x, sc.body, sc.kernel_mask, cutoff)
-            self.pw = np.zeros((2, len(self.nlist[1])))  # per-entry kernel cache, gr and fw (stack.py)
+            # the lists and the per-entry arrays reuse their memory from one build to the
+            # next (neighbours._room): every entry is written before it is read
+            if sc.stack.split:  # rows [lower | upper]: pass 2 evaluates each pair once (stack.py)
+                start, idx, mid, mir = neighbours.build_split(self.state.x, sc.body, sc.kernel_mask, cutoff,
+                                                              self._work)
+                self.nlist, self.nsplit = (start, idx), (mid, mir)
+                self.F = self._entries("F", sc.dim, len(idx))  # each pair's share for j, m_i f_ij
+            else:
+                self.nlist = neighbours.build(self.state.x, sc.body, sc.kernel_mask, cutoff, self._work)
+                self.nsplit = None
+            self.pw = self._entries("pw", 2, len(self.nlist[1]))  # per-entry kernel cache, gr and fw (stack.py)
             self.rebuilds += 1
         self.xref = self.state.x.copy()
         for term in sc.stack.terms:  # lists of the terms' own (e.g. contact pairs)
             term.rebuild(self)
+
+    def _entries(self, name: str, rows: int, size: int) -> np.ndarray:
+        """A (rows, >= size) float array for per-entry values, kept between rebuilds."""
+        buf = self._work.get(name)
+        if buf is None or buf.shape[1] < size:
+            buf = self._work[name] = np.zeros((rows, int(size * 1.25) + 64))
+        return buf
 
     def _reference_list(self):
         """Total Lagrangian form: the list of the positions at t = 0 (support 2h, no
@@ -134,6 +153,14 @@ class Simulation:
                           "with physics.formulation = 'total' they never interact (use 'updated' for bodies "
                           "that meet)", file=sys.stderr)
 
+    def lists(self):
+        """(nstart, nidx, nmid, nmir) as the generated pass 2 takes them: without split
+        rows, nmid is the end of each row and nmir is unused."""
+        start, idx = self.nlist
+        if self.nsplit is None:
+            return start, idx, start[1:], idx
+        return start, idx, *self.nsplit
+
     @property
     def pairs(self) -> int:
         return int(self.nlist[1].shape[0]) if self.nlist is not None else 0
@@ -147,7 +174,7 @@ class Simulation:
         return self.mod.advance(
             nsteps, self.t, t_stop, dt_fixed, c.time.cfl, sc.h, sc.wfac, vlimit, half, self.prm,
             st.x, st.v, sc.m, st.rho, sc.rho0, st.S, sc.K, sc.G, sc.cs, st.P, sc.vmask, sc.vpres, sc.cond,
-            len(sc.cond_names), self.nlist[0], self.nlist[1], self.pw, self.xref, st.L, st.drho, st.xs, st.sig, st.sr2,
+            len(sc.cond_names), *self.lists(), self.pw, self.F, self.xref, st.L, st.drho, st.xs, st.sig, st.sr2,
             st.acc, self.Q, diag, self.amax, *extra,
         )
 

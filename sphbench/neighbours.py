@@ -78,9 +78,10 @@ def _first_at_least(a, v):
     return lo
 
 
-@njit(parallel=True, cache=True)
-def _scan(x, xs, bs, order, body, mask, all_allowed, cutoff, ci, dims, cstart, slin, start, index, fill):
-    """Count (fill=False) or write (fill=True) the neighbours of every particle.
+@njit(cache=True, inline="always")
+def _run(i, o0, o1, ci, dims, cstart, slin):
+    """Candidates of particle i in the run at cell offsets (o0, o1) along the axes
+    before the last (those there are): cell-sorted positions [p0, p1).
 
     Cells have half the cutoff, so the candidates lie within 2 cells along each axis.
     Cells are numbered with the last axis fastest, so the 5 cells along it around a
@@ -89,64 +90,109 @@ def _scan(x, xs, bs, order, body, mask, all_allowed, cutoff, ci, dims, cstart, s
     the (3 cutoff)^d of cells of the cutoff: 31% fewer candidates in 2D. A run's ends
     come from ``cstart`` (one entry per cell) or, where the grid would be too large for
     that (``cstart`` empty: bodies far apart, an escaped particle), by binary search in
-    the particles' sorted cell numbers ``slin``."""
+    the particles' sorted cell numbers ``slin``. Runs come in increasing position, so a
+    row, written run by run, is sorted by cell-sorted position (``_mirrors`` uses it)."""
+    last = ci.shape[1] - 1
+    cl = ci[i, last]
+    lo = max(cl - 2, 0)
+    hi = min(cl + 2, dims[last] - 1)
+    lin = 0
+    if last >= 1:
+        c = ci[i, 0] + o0
+        if c < 0 or c >= dims[0]:
+            return 0, 0
+        lin = c
+    if last >= 2:
+        c = ci[i, 1] + o1
+        if c < 0 or c >= dims[1]:
+            return 0, 0
+        lin = lin * dims[1] + c
+    base = lin * dims[last]
+    if cstart.shape[0] > 0:
+        return cstart[base + lo], cstart[base + hi + 1]
+    return _first_at_least(slin, base + lo), _first_at_least(slin, base + hi + 1)
+
+
+@njit(parallel=True, cache=True)
+def _capacity(ci, dims, cstart, slin, cap):
+    """cap[i + 1]: the number of candidates of particle i (the length of its runs)."""
+    n, d = ci.shape
+    nrun = 5 ** (d - 1)
+    for i in prange(n):
+        c = 0
+        for k in range(nrun):
+            # run offsets along the axes before the last (constant divisors: no division)
+            p0, p1 = _run(i, (k // 5 if d == 3 else k) - 2, k % 5 - 2, ci, dims, cstart, slin)
+            c += p1 - p0
+        cap[i + 1] = c
+
+
+@njit(parallel=True, cache=True)
+def _scan(x, xs, bs, body, mask, all_allowed, cutoff, ci, dims, cstart, slin, rank, soff, scratch, cnt, low):
+    """One pass over the candidates: the neighbours of particle i, as cell-sorted
+    positions p, into scratch[soff[i]:], in increasing p; cnt[i] of them, low[i] of them
+    below i's own position rank[i].
+
+    No unpredictable branch: every candidate is written at the next free slot and kept
+    only if it passes (a scratch row has room for all candidates: no check either).
+    Indices are unsigned: numba wraps a signed index, a select per load."""
     n, d = x.shape
     rc2 = cutoff * cutoff
-    last = d - 1
-    nrun = 5 ** last
-    dense = cstart.shape[0] > 0
+    nrun = 5 ** (d - 1)
     for i in prange(n):
-        cnt = 0
-        pos = start[i] if fill else 0
-        room = start[i + 1] - start[i] if fill else 0
+        c = 0
+        below = 0
+        base = np.uint64(soff[i])
+        own = np.uint64(rank[i])
         bi = body[i]
         xi0 = x[i, 0]
         xi1 = x[i, 1] if d > 1 else 0.0
         xi2 = x[i, 2] if d > 2 else 0.0
-        cl = ci[i, last]
-        lo = max(cl - 2, 0)
-        hi = min(cl + 2, dims[last] - 1)
         for k in range(nrun):
-            lin = 0
-            ok = True
-            div = nrun  # k -> offsets -2 .. 2 of axes 0 .. last-1, axis 0 slowest
-            for a in range(last):
-                div //= 5
-                c = ci[i, a] + (k // div) % 5 - 2
-                if c < 0 or c >= dims[a]:
-                    ok = False
-                    break
-                lin = lin * dims[a] + c
-            if not ok:
-                continue
-            base = lin * dims[last]
-            if dense:
-                p0 = cstart[base + lo]
-                p1 = cstart[base + hi + 1]
-            else:
-                p0 = _first_at_least(slin, base + lo)
-                p1 = _first_at_least(slin, base + hi + 1)
-            # no unpredictable branch per candidate: the test is summed, and the fill
-            # writes every candidate at the next free slot and keeps it only if it passes
-            # (the slot after a row's last neighbour is never written: cnt < room)
-            for p in range(p0, p1):
+            p0, p1 = _run(i, (k // 5 if d == 3 else k) - 2, k % 5 - 2, ci, dims, cstart, slin)
+            for p in range(np.uint64(p0), np.uint64(p1)):
                 t0 = xi0 - xs[p, 0]
                 t1 = xi1 - xs[p, 1]
                 t2 = xi2 - xs[p, 2]
-                r2 = t0 * t0 + t1 * t1 + t2 * t2
-                j = order[p]
-                keep = (r2 < rc2) & (j != i)
+                keep = (t0 * t0 + t1 * t1 + t2 * t2 < rc2) & (p != own)
                 if not all_allowed:
                     keep = keep & mask[bi, bs[p]]
-                if fill and cnt < room:
-                    index[pos + cnt] = j
-                cnt += keep
-        if not fill:
-            start[i + 1] = cnt
+                scratch[base + np.uint64(c)] = p
+                c += keep
+                below += keep & (p < own)
+        cnt[i + 1] = c
+        low[i] = below
 
 
-def build(x: np.ndarray, body: np.ndarray, mask: np.ndarray, cutoff: float):
-    """CSR neighbour list of all allowed pairs closer than ``cutoff``."""
+@njit(parallel=True, cache=True)
+def _finalize(order, rank, soff, scratch, start, low, index, mirror, split):
+    """Copy the rows from the scratch into the CSR, as particle indices. With ``split``
+    also ``mirror``: for an entry q of row j below j's own position (holding i), the
+    position of j in the upper part of row i: that part of i's scratch row is sorted, so
+    it is the count of its entries below j's position rank[j]; mirror[k] = k for an
+    upper entry."""
+    n = low.shape[0]
+    for j in prange(n):
+        a = start[j]
+        sj = soff[j]
+        m = start[j + 1] - a
+        for t in range(m):
+            index[a + t] = order[scratch[sj + t]]
+        if split:
+            for t in range(low[j], m):
+                mirror[a + t] = a + t
+            key = rank[j]
+            for t in range(low[j]):
+                i = order[scratch[sj + t]]
+                b = np.uint64(soff[i] + low[i])  # i's upper part, in its scratch row
+                e = b + np.uint64(start[i + 1] - start[i] - low[i])
+                before = 0  # entries before j there (sorted): a count, which vectorises
+                for u in range(b, e):
+                    before += scratch[u] < key
+                mirror[a + t] = start[i] + low[i] + before
+
+
+def _prepare(x, body, mask, cutoff):
     n, d = x.shape
     ci, lin, dims = _cells(x, 0.5 * cutoff)
     ncell = int(np.prod(dims.astype(np.float64)))
@@ -158,14 +204,63 @@ def build(x: np.ndarray, body: np.ndarray, mask: np.ndarray, cutoff: float):
         slin = lin[order]
         cstart = np.empty(0, np.int64)
     xs, bs = _sorted(x, body, order)
-    allowed = bool(mask.all())
+    return (x, xs, bs, body, mask, bool(mask.all()), cutoff, ci, dims, cstart, slin), order
+
+
+def _room(work, name, size, dtype):
+    """A 1D array of ``size`` entries: a view of a buffer kept in ``work`` (grown by a
+    quarter when too small) or, without ``work``, a new array. A list rebuilt every few
+    dozen steps then writes into memory it has written before: fresh pages of a new
+    array cost a page fault each on first touch (about 40% of a rebuild, measured)."""
+    if work is None:
+        return np.empty(size, dtype)
+    buf = work.get(name)
+    if buf is None or buf.shape[0] < size or buf.dtype != dtype:
+        buf = work[name] = np.empty(int(size * 1.25) + 64, dtype)
+    return buf[:size]
+
+
+def _lists(x, body, mask, cutoff, work, split):
+    n = x.shape[0]
+    args, order = _prepare(x, body, mask, cutoff)
+    ci, dims, cstart, slin = args[7], args[8], args[9], args[10]
+    soff = np.zeros(n + 1, np.int64)
+    _capacity(ci, dims, cstart, slin, soff)
+    np.cumsum(soff, out=soff)
+    rank = np.empty(n, np.int64)
+    rank[order] = np.arange(n)
+    scratch = _room(work, "scratch", soff[-1], np.dtype(np.int32 if n < 2**31 else np.int64))
     start = np.zeros(n + 1, np.int64)
-    dummy = np.empty(0, np.int32)
-    _scan(x, xs, bs, order, body, mask, allowed, cutoff, ci, dims, cstart, slin, start, dummy, False)
+    low = np.empty(n, np.int64)
+    _scan(*args, rank, soff, scratch, start, low)
     np.cumsum(start, out=start)
-    index = np.empty(start[-1], np.int32)  # int32 halves the memory traffic of the pair loops
-    _scan(x, xs, bs, order, body, mask, allowed, cutoff, ci, dims, cstart, slin, start, index, True)
+    index = _room(work, "index", start[-1], np.dtype(np.int32))  # int32 halves the pair loops' memory traffic
+    mdt = np.dtype(np.int64 if start[-1] >= 2**31 else np.int32)
+    mirror = _room(work, "mirror", start[-1] if split else 0, mdt)
+    _finalize(order, rank, soff, scratch, start, low, index, mirror, split)
+    return start, index, start[:-1] + low, mirror
+
+
+def build(x: np.ndarray, body: np.ndarray, mask: np.ndarray, cutoff: float, work: dict | None = None):
+    """CSR neighbour list of all allowed pairs closer than ``cutoff``; ``work``: see
+    :func:`_room` (the returned index is then a view of a buffer the next build reuses)."""
+    start, index, _, _ = _lists(x, body, mask, cutoff, work, False)
     return start, index
+
+
+def build_split(x: np.ndarray, body: np.ndarray, mask: np.ndarray, cutoff: float, work: dict | None = None):
+    """The list of :func:`build`, every row split at the particle's own position in the
+    cell order: ``index[start[i]:mid[i]]`` are the neighbours before it ("lower"),
+    ``index[mid[i]:start[i+1]]`` those after it ("upper"), so every pair is upper in one
+    of its two rows and lower in the other. ``mirror[q]`` of a lower entry q is the
+    position of the same pair in the upper part of the other row (for an upper entry k,
+    ``mirror[k] = k``). Pass 2 evaluates each pair once, on its upper entry, and hands
+    the pair's share to the other particle through ``mirror`` (stack.py). The body mask
+    must be symmetric (it is: interactions are pairs of bodies). ``work``: as for
+    :func:`build`."""
+    if not np.array_equal(mask, mask.T):
+        raise ValueError("build_split needs a symmetric body mask")
+    return _lists(x, body, mask, cutoff, work, True)
 
 
 def brute_force(x: np.ndarray, body: np.ndarray, mask: np.ndarray, cutoff: float):

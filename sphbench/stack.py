@@ -62,7 +62,11 @@ GENERATOR_VERSION = "2"
 # is the same computation to round-off. 2.1: vectorised pair loops, packed neighbour
 # rows, closed-form 2D principal stresses; a 3000-step plate_hole run agrees with
 # revision 2.0 to 5e-10 of the largest velocity and 5e-11 of the largest stress.
-GENERATOR_REVISION = "2.1"
+# 2.2: pass 2 evaluates each pair once on split rows (neighbours.build_split), the lists
+# are sorted by cell, the block sums of the diagnostics are reassociated; a 3000-step
+# plate_hole run agrees with revision 2.1 to 3e-10 of the largest velocity and 3e-11 of
+# the largest stress.
+GENERATOR_REVISION = "2.2"
 
 
 # The pair loops are compiled with these LLVM fast-math flags: reassociation lets the
@@ -70,17 +74,7 @@ GENERATOR_REVISION = "2.1"
 # compiled code, so still the same for any thread count), contraction allows fused
 # multiply-adds, arcp x / y as x * (1 / y), nsz ignores the sign of zero. Not nnan or
 # ninf: a non-finite value must survive to the instability check.
-class FastMathFlags(set):
-    """A set of fast-math flags that prints in sorted order. numba writes the flags
-    into its cache entries as ``str(set)``, whose order follows the per-process string
-    hash, so with a plain set a second process found the cached machine code under
-    another name and compiled again (5.9 s instead of 0.3 s, measured)."""
-
-    def __repr__(self):
-        return "{" + ", ".join(repr(f) for f in sorted(self)) + "}"
-
-    __str__ = __repr__
-
+from .fastmath import FastMathFlags  # noqa: E402  (re-exported: generated modules import it from here)
 
 PAIR_FASTMATH = FastMathFlags({"reassoc", "contract", "arcp", "nsz"})
 
@@ -125,7 +119,7 @@ def _scomp(d):
 
 
 class Stack:
-    def __init__(self, dim: int, kernel: str, terms: list):
+    def __init__(self, dim: int, kernel: str, terms: list, split: bool | None = None):
         self.dim = dim
         self.kernel = kernel
         self.terms = [t for t in terms if t is not None]
@@ -149,6 +143,14 @@ class Stack:
             t.in_total_form = self.total
         for t in self.terms:
             t.symmetric_pair_tensor = self.symmetric
+        # pass 2 on split rows (neighbours.build_split): each pair evaluated once, on its
+        # upper entry, and its share handed to j by pass2_reverse. It needs every pass-2
+        # contribution to be m_j f_ij with f_ji = -f_ij, which the t{a}{b} g{b} form is
+        # (t symmetric in i, j and g antisymmetric); the total form keeps its list of
+        # t = 0 and its hourglass force adds to the acceleration directly, so it keeps
+        # full rows. ``split=False`` forces full rows (tests compare the two).
+        can_split = not self.total and all(t.pair_antisymmetric for t in self.terms)
+        self.split = can_split if split is None else (bool(split) and can_split)
 
     # ------------------------------------------------------------ parameters
     def prm_values(self):
@@ -317,24 +319,43 @@ def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{ext
         body2 = "\n".join(part for part in (
             dvec, f"r2 = {r2}", fw2, grad2, tens,
             self._gather("pass2_pair"), mirror, "mj = m[j]",
-            "\n".join(f"a{a} += mj * (" + " + ".join(f"t{a}{b} * g{b}" for b in rng) + ")" for a in rng),
+            "\n".join(f"f{a} = " + " + ".join(f"t{a}{b} * g{b}" for b in rng) for a in rng),
+            "\n".join(f"a{a} += mj * f{a}" for a in rng),
+            # split rows: j's share, -m_i f_ij, is summed by pass2_reverse
+            "\n".join(f"F{a}[k] = mi * f{a}" for a in rng) if self.split else "",
         ) if part)
         # every value of neighbour j that pass 2 reads comes from one packed row Q[j]
         # (written by the update, where these values are at hand), so a neighbour costs
         # one or two cache lines instead of one per array
         body2, self.packed = _pack_neighbour_reads(body2, PASS2_ARRAYS + tuple(self.arrays))
+        F_rows = "\n".join(f"F{a} = F[{a}]" for a in rng) if self.split else ""
+        # split rows are [lower | upper] (neighbours.build_split): pass 2 runs the upper part
+        row_begin = "nmid[i]" if self.split else "nstart[i]"
+        row_end = "nstart[i + 1]"
         pack = "\n".join(f"Q[i, {c}] = {ref.replace('[j', '[i')}" for c, ref in enumerate(self.packed))
         p2 = f"""
 @njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
-def pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, pw, h, wfac, prm, acc{extra}):
+def pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, nmid, nmir, pw, F, h, wfac, prm, acc{extra}):
     n = x.shape[0]
-{_ind(pw_rows, 1)}{_ind(prm, 1)}    for i in prange(n):
+{_ind(pw_rows, 1)}{_ind(F_rows, 1)}{_ind(prm, 1)}    for i in prange(n):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
         csi = cs[i]
+        mi = m[i]
 {_ind(chr(10).join(f"sr2i{a}{b} = sr2[i, {a}, {b}]" for a in rng for b in rng), 2)}{_ind(chr(10).join(f"a{a} = 0.0" for a in rng), 2)}{_ind(self._gather("pass2_init"), 2)}        # no branch in the loop body: a skin entry has gr = fw = 0 and adds nothing
-        for k in range(np.uint64(nstart[i]), np.uint64(nstart[i + 1])):
+        for k in range(np.uint64({row_begin}), np.uint64({row_end})):
             j = np.uint64(nidx[k])
 {_ind(body2, 3)}{_ind(chr(10).join(f"acc[i, {a}] = a{a}" for a in rng), 2)}{_ind(self._gather("pass2_store"), 2)}"""
+        if self.split:
+            p2 += f"""
+
+@njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
+def pass2_reverse(nstart, nmid, nmir, F, acc):
+    # the lower entries of row j: its pairs evaluated on the upper part of the other row
+    n = acc.shape[0]
+{_ind(F_rows, 1)}    for j in prange(n):
+{_ind(chr(10).join(f"b{a} = 0.0" for a in rng), 2)}        for q in range(np.uint64(nstart[j]), np.uint64(nmid[j])):
+            k = np.uint64(nmir[q])
+{_ind(chr(10).join(f"b{a} += F{a}[k]" for a in rng), 3)}{_ind(chr(10).join(f"acc[j, {a}] -= b{a}" for a in rng), 2)}"""
         up = up.replace("PACK_PLACEHOLDER", _ind(pack, 2).rstrip("\n"))
 
         # ---------- integration: kick, constraints, drift
@@ -356,7 +377,7 @@ else:
 @njit(cache=True)
 def advance(nsteps, t, t_stop, dt_fixed, cfl, h, wfac, vlimit, half_skin, prm,
             x, v, m, rho, rho0, S, K, G, cs, P, vmask, vpres, cond, ncond,
-            nstart, nidx, pw, xref, L, drho, xs, sig, sr2, acc, Q, diag, amax{extra}):
+            nstart, nidx, nmid, nmir, pw, F, xref, L, drho, xs, sig, sr2, acc, Q, diag, amax{extra}):
     n = x.shape[0]
     d = x.shape[1]
     done = 0
@@ -382,8 +403,8 @@ def advance(nsteps, t, t_stop, dt_fixed, cfl, h, wfac, vlimit, half_skin, prm,
             dt = t_stop - t
         pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra})
         update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{extra})
-        pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, pw, h, wfac, prm, acc{extra})
-{_ind(step_calls, 2)}        integrate(dt, prm, x, v, acc, xs, vmask, vpres{extra})
+        pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, nmid, nmir, pw, F, h, wfac, prm, acc{extra})
+{"        pass2_reverse(nstart, nmid, nmir, F, acc)" + chr(10) if self.split else ""}{_ind(step_calls, 2)}        integrate(dt, prm, x, v, acc, xs, vmask, vpres{extra})
         t += dt
         # diagnostics: block reduction, deterministic for any thread count
         reduce_state(x, v, m, rho, S, K, G, P, acc, cs, xref, cond, ncond, part, red)

@@ -48,3 +48,36 @@ def test_sparse_set_matches_brute_force_without_a_dense_grid(dim):
     ref = nb.brute_force(x, body, mask, 2.3)
     for i in range(len(x)):
         np.testing.assert_array_equal(np.sort(idx[start[i]:start[i + 1]]), ref[i])
+
+
+@pytest.mark.parametrize("dim,n,box", [(2, 400, 15.0), (3, 300, 8.0)])
+def test_split_rows_hold_the_same_pairs_and_mirror_each_other(dim, n, box):
+    """build_split: row i is [lower | upper], the same set as build's row; every pair is
+    upper in exactly one of its two rows, and each lower entry points (mirror) at the
+    pair's upper entry in the other row."""
+    rng = np.random.default_rng(4)
+    x = rng.uniform(0, box, (n, dim))
+    body = rng.integers(0, 3, n)
+    mask = np.array([[1, 1, 0], [1, 1, 0], [0, 0, 1]], bool)
+    start, idx, mid, mir = nb.build_split(x, body, mask, 2.3)
+    ref = nb.brute_force(x, body, mask, 2.3)
+    s0, i0 = nb.build(x, body, mask, 2.3)
+    np.testing.assert_array_equal(s0, start)
+    np.testing.assert_array_equal(i0, idx)  # the same rows, in the same order
+    upper = set()
+    for i in range(n):
+        np.testing.assert_array_equal(np.sort(idx[start[i]:start[i + 1]]), ref[i])
+        np.testing.assert_array_equal(mir[mid[i]:start[i + 1]], np.arange(mid[i], start[i + 1]))
+        upper |= {(i, int(j)) for j in idx[mid[i]:start[i + 1]]}
+        for q in range(start[i], mid[i]):
+            j, k = idx[q], mir[q]
+            assert mid[j] <= k < start[j + 1] and idx[k] == i
+    pairs = {(i, int(j)) for i in range(n) for j in ref[i]}
+    assert len(upper) == len(pairs) // 2 > 0
+    assert all((j, i) not in upper for i, j in upper)  # upper in one row only
+
+
+def test_split_rows_refuse_an_asymmetric_mask():
+    x = np.zeros((2, 2))
+    with pytest.raises(ValueError, match="symmetric"):
+        nb.build_split(x, np.array([0, 1]), np.array([[1, 1], [0, 1]], bool), 1.0)

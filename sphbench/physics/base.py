@@ -37,6 +37,10 @@ class Term:
     # set by the stack before it asks for snippets: the pair tensor is symmetric, so
     # pass2_pair need only add to t{a}{b} with a <= b (the stack mirrors the rest)
     symmetric_pair_tensor: bool = False
+    # every pass-2 contribution of the term goes through the pair tensor t{a}{b}
+    # (symmetric in i, j): then the pair's force on j is minus that on i, and the stack
+    # may evaluate each pair once (split rows). False for a term that adds to a{a}.
+    pair_antisymmetric = True  # a class attribute (not a field): a subclass may make it a property
 
     def pass1_init(self, d):
         return ""

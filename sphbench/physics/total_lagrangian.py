@@ -44,6 +44,10 @@ class TotalLagrangian(Term):
     total_lagrangian = True
     hourglass = False
 
+    @property
+    def pair_antisymmetric(self):  # the hourglass force adds to a{a} directly
+        return not self.hourglass
+
     def scene_arrays(self, scene):
         import numpy as np
 

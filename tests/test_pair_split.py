@@ -1,0 +1,50 @@
+"""Pass 2 on split rows (each pair once, its share handed to j) against full rows."""
+import numpy as np
+import pytest
+
+from sphbench.integrate import Simulation
+from sphbench.stack import Stack
+from tests.helpers import block_case
+
+PHYSICS = {
+    "viscous_stress": {"viscosity": {"alpha": 1.0, "beta": 1.0}, "xsph": {"eps": 0.5},
+                       "artificial_stress": {"n": 4.0, "eps": 0.3}},
+    "corrected_momentum": {"viscosity": {"alpha": 1.0, "beta": 1.0}, "gradient_correction": "momentum"},
+}
+
+
+def _accelerations(case, split):
+    sim = Simulation(case)
+    sc = sim.scene
+    if not split:
+        sc.stack = Stack(sc.stack.dim, sc.stack.kernel, sc.stack.terms, split=False)
+        sim.mod = sc.stack.module()
+    st = sim.state
+    rng = np.random.default_rng(7)
+    st.v[:] = 0.01 * rng.normal(size=st.v.shape)  # approaching pairs: viscosity acts
+    st.x[:] += 0.05 * rng.normal(size=st.x.shape)
+    st.S[:, :2, :2] = 0.01 * rng.normal(size=(sc.n, 2, 2))  # tension somewhere: artificial stress acts
+    st.S[:, 1, 0] = st.S[:, 0, 1]
+    sim.rebuild()  # on the moved positions: the step below runs on these lists
+    diag = np.zeros((1, len(sim.diag_cols)))
+    assert sim.advance(1, np.inf, diag)[0] == 1
+    return sim.scene.stack.split, st.acc.copy(), sc.m
+
+
+@pytest.mark.parametrize("physics", sorted(PHYSICS))
+def test_split_rows_give_the_full_row_accelerations(physics):
+    case = block_case(12, 10, physics=PHYSICS[physics], steps=1, spacing=1.0)
+    split, a_split, m = _accelerations(case, True)
+    full, a_full, _ = _accelerations(case, False)
+    assert split and not full
+    scale = np.abs(a_full).max()
+    assert scale > 0
+    np.testing.assert_allclose(a_split, a_full, rtol=0, atol=1e-12 * scale)
+    # and momentum: the pair shares cancel to round-off
+    assert np.abs((m[:, None] * a_split).sum(0)).max() < 1e-12 * scale * m.sum()
+
+
+def test_total_form_with_hourglass_keeps_full_rows():
+    case = block_case(6, 6, physics={"formulation": "total", "hourglass": {"alpha": 10.0}}, steps=1)
+    sim = Simulation(case)
+    assert not sim.scene.stack.split

@@ -71,6 +71,15 @@ class State:
         return st
 
 
+# kernel.skin = "auto": the Verlet skin starts at 0.15 spacings, just under the lattice
+# shell at sqrt(10) - 3 = 0.162 beyond the support 3 dx of h = 1.5 dx (a skin of 0.3 takes
+# in that shell of 8 neighbours: 36 list entries per lattice particle instead of 28), and
+# grows by half, up to 1.0, each time the kernel list lasted fewer than 12 steps (a fast
+# impact, where a build every few steps costs more than the extra pairs). It depends on
+# step counts only, so a run stays reproducible. Measured in benchmarks/README.md.
+AUTO_SKIN = {"start": 0.15, "grow": 1.5, "max": 1.0, "min_steps": 12}
+
+
 class Simulation:
     """A scene plus its state; ``run`` integrates it and stores the result."""
 
@@ -88,7 +97,9 @@ class Simulation:
         self.amax = 0.0
         self.rebuilds = 0
         sp = case.spacing
-        self.skin = case.kernel.skin * sp
+        self.auto_skin = case.kernel.skin == "auto"
+        self.skin = (AUTO_SKIN["start"] if self.auto_skin else case.kernel.skin) * sp
+        self._since_build = 0  # steps advanced on the current lists
         self.nlist = None
         self.nsplit = None  # (mid, mirror) of split rows (neighbours.build_split), or None
         self.F = np.zeros((self.scene.dim, 1))
@@ -103,6 +114,10 @@ class Simulation:
     # ------------------------------------------------------------ pieces
     def rebuild(self):
         sc = self.scene
+        if self.auto_skin and self.nlist is not None and self._since_build < AUTO_SKIN["min_steps"]:
+            # the lists lasted only a few steps: a wider skin (more pairs, fewer builds)
+            self.skin = min(self.skin * AUTO_SKIN["grow"], AUTO_SKIN["max"] * self.case.spacing)
+        self._since_build = 0
         if sc.stack.total:
             self._reference_list()  # made once: a later call only refreshes the terms' lists
         else:
@@ -171,12 +186,14 @@ class Simulation:
         dt_fixed = c.time.dt or 0.0
         half = 0.5 * self.skin if self.skin > 0 and self.moving_lists else -1.0
         extra = [st.extra[a] for a in sc.stack.arrays]
-        return self.mod.advance(
+        out = self.mod.advance(
             nsteps, self.t, t_stop, dt_fixed, c.time.cfl, sc.h, sc.wfac, vlimit, half, self.prm,
             st.x, st.v, sc.m, st.rho, sc.rho0, st.S, sc.K, sc.G, sc.cs, st.P, sc.vmask, sc.vpres, sc.cond,
             len(sc.cond_names), *self.lists(), self.pw, self.F, self.xref, st.L, st.drho, st.xs, st.sig, st.sr2,
             st.acc, self.Q, diag, self.amax, *extra,
         )
+        self._since_build += out[0]
+        return out
 
     def frame(self) -> dict:
         st = self.state
@@ -300,7 +317,8 @@ class Simulation:
             diag = diag[every - 1 :: every]
         a = dict(attrs)
         a.update(status=status, steps=self.step, wall_seconds=time.perf_counter() - t0 - compile_s,
-                 compile_seconds=compile_s, message=message, rebuilds=self.rebuilds)
+                 compile_seconds=compile_s, message=message, rebuilds=self.rebuilds,
+                 verlet_skin=self.skin / self.case.spacing)  # in spacings, at the end (kernel.skin = 'auto' grows it)
         fr = {k: v for k, v in frames.items() if not (k == "stress_zz" and self.scene.dim != 2)}
         static = {"dim": self.scene.dim, "mass": self.scene.m, "body": self.scene.body}
         ds = store.make_dataset(fr, diag, self.diag_cols, static, a)

@@ -361,7 +361,18 @@ class Physics(Strict):
 class Kernel(Strict):
     kind: Literal["cubic_spline", "wendland_c2"] = "cubic_spline"
     h_over_dx: float = Field(1.5, gt=0.5, le=3.0)
-    skin: float = Field(0.3, ge=0.0, description="Verlet skin, in spacings")
+    skin: Union[float, Literal["auto"]] = Field(
+        "auto", description="Verlet skin, in spacings, or 'auto': 0.15, grown by half (up to 1.0) each time "
+        "the kernel list lasted fewer than 12 steps (integrate.AUTO_SKIN)")
+
+    @field_validator("skin", mode="before")
+    @classmethod
+    def _skin(cls, v):
+        if v == "auto":
+            return v
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v < 0:
+            raise ValueError(f"should be a number of spacings >= 0 or 'auto', not {v!r}")
+        return float(v)
 
 
 class Time(Strict):

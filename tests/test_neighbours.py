@@ -81,3 +81,21 @@ def test_split_rows_refuse_an_asymmetric_mask():
     x = np.zeros((2, 2))
     with pytest.raises(ValueError, match="symmetric"):
         nb.build_split(x, np.array([0, 1]), np.array([[1, 1], [0, 1]], bool), 1.0)
+
+
+def test_auto_skin_grows_only_when_the_lists_last_a_few_steps():
+    """kernel.skin = 'auto': 0.15 spacings to start; a fast body (lists rebuilt every
+    step or two) widens it by half per short-lived list, up to 1.0; a slow one keeps it."""
+    from sphbench.integrate import AUTO_SKIN, Simulation
+    from tests.helpers import block_case
+
+    slow = Simulation(block_case(6, 6, velocity=[1e-6, 0.0], steps=40))
+    fast = Simulation(block_case(6, 6, velocity=[0.05, 0.0], steps=40))
+    for sim in (slow, fast):
+        assert sim.auto_skin and sim.skin == pytest.approx(AUTO_SKIN["start"])
+        sim.run()
+    assert slow.skin == pytest.approx(AUTO_SKIN["start"])
+    assert AUTO_SKIN["start"] < fast.skin <= AUTO_SKIN["max"]
+    fixed = Simulation(block_case(6, 6, velocity=[0.05, 0.0], steps=40, kernel={"skin": 0.3}))
+    fixed.run()
+    assert fixed.skin == pytest.approx(0.3)

@@ -97,3 +97,10 @@ def test_switched_off_default_term_survives_round_trip():
     assert c.physics.viscosity is None
     again = validate(tomllib.loads(spec_toml(c)), "resolved")
     assert again.physics.viscosity is None and again == c
+
+
+def test_skin_is_auto_by_default_or_a_non_negative_number():
+    assert validate(copy.deepcopy(BASE), "case.toml").kernel.skin == "auto"
+    assert validate(merge(BASE, {"kernel": {"skin": 0.3}}), "case.toml").kernel.skin == 0.3
+    assert "kernel.skin" in err({"kernel": {"skin": -0.1}})
+    assert "kernel.skin" in err({"kernel": {"skin": "wide"}})

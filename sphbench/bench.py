@@ -119,7 +119,7 @@ def phase_split(sim: Simulation, steps: int, rebuild_rate: float, blocks: int = 
         for k in names:
             best[k] = min(best[k], acc_t[k] / steps)
         t = time.perf_counter()
-        sim.rebuild()
+        sim.rebuild(adapt=False)  # no steps since the last build: not a reason to widen an auto skin
         best["neighbour_search"] = min(best["neighbour_search"], time.perf_counter() - t)
     # a rebuild happens once every so many steps: its cost per step is amortised
     best["neighbour_search"] *= rebuild_rate

@@ -112,9 +112,11 @@ class Simulation:
                              or any(type(t).rebuild is not Term.rebuild for t in self.scene.stack.terms))
 
     # ------------------------------------------------------------ pieces
-    def rebuild(self):
+    def rebuild(self, adapt: bool = True):
+        """Build the lists on the current positions. ``adapt=False``: keep the skin (the
+        bench's phase split rebuilds without stepping in between)."""
         sc = self.scene
-        if self.auto_skin and self.nlist is not None and self._since_build < AUTO_SKIN["min_steps"]:
+        if adapt and self.auto_skin and self.nlist is not None and self._since_build < AUTO_SKIN["min_steps"]:
             # the lists lasted only a few steps: a wider skin (more pairs, fewer builds)
             self.skin = min(self.skin * AUTO_SKIN["grow"], AUTO_SKIN["max"] * self.case.spacing)
         self._since_build = 0

@@ -150,9 +150,11 @@ def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
         for b in range(nb):
             kmask[a, b] = case.interaction_mode(names[a], names[b]) == "kernel"
     terms = [f(case) for f in TERM_FACTORIES] + list(extra_terms or [])
-    stack = Stack(d, case.kernel.kind, terms)
-    scene = Scene(case, x, v, np.concatenate(ms), np.concatenate(rho0), np.concatenate(K), np.concatenate(G),
-                  np.concatenate(cs), body, names, vmask, vpres, cond, cond_names, kmask, stack,
+    m_all, cs_all = np.concatenate(ms), np.concatenate(cs)
+    uniform = tuple(name for name, arr in (("m", m_all), ("cs", cs_all)) if len(arr) and np.all(arr == arr[0]))
+    stack = Stack(d, case.kernel.kind, terms, uniform=uniform)
+    scene = Scene(case, x, v, m_all, np.concatenate(rho0), np.concatenate(K), np.concatenate(G),
+                  cs_all, body, names, vmask, vpres, cond, cond_names, kmask, stack,
                   extra=force_condition.fill(n, d, np.concatenate(ms), loads) if loads else {})
     for term in stack.terms:  # initial values of the terms' own arrays
         scene.extra.update(term.scene_arrays(scene))

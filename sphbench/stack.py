@@ -119,8 +119,12 @@ def _scomp(d):
 
 
 class Stack:
-    def __init__(self, dim: int, kernel: str, terms: list, split: bool | None = None):
+    def __init__(self, dim: int, kernel: str, terms: list, split: bool | None = None,
+                 uniform: tuple[str, ...] = ()):
         self.dim = dim
+        # per-particle arrays with one value for every particle (mass, sound speed of a
+        # one-material lattice scene): the pair loops read it once, not per neighbour
+        self.uniform = tuple(u for u in ("m", "cs") if u in uniform)
         self.kernel = kernel
         self.terms = [t for t in terms if t is not None]
         self.params: list[str] = []
@@ -327,6 +331,7 @@ def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{ext
         # every value of neighbour j that pass 2 reads comes from one packed row Q[j]
         # (written by the update, where these values are at hand), so a neighbour costs
         # one or two cache lines instead of one per array
+        body2 = self._uniform_reads(body2)  # before packing: a uniform value needs no column
         body2, self.packed = _pack_neighbour_reads(body2, PASS2_ARRAYS + tuple(self.arrays))
         F_rows = "\n".join(f"F{a} = F[{a}]" for a in rng) if self.split else ""
         # split rows are [lower | upper] (neighbours.build_split): pass 2 runs the upper part
@@ -441,7 +446,17 @@ PACKED = {self.packed!r}
 PARAMS = {self.params!r}
 ARRAYS = {self.arrays!r}
 '''
-        return head + p1 + up + p2 + integ + adv
+        return head + self._uniform_reads(p1) + up + self._uniform_reads(p2) + integ + adv
+
+    def _uniform_reads(self, code: str) -> str:
+        """Each pair function reads a uniform array's value once (``U_m = m[0]``) instead
+        of ``m[j]`` per neighbour: a gather less per entry (pass 2 reads 13 values per
+        neighbour otherwise)."""
+        for name in self.uniform:
+            code = re.sub(rf"\b{name}\[j\]", f"U_{name}", code)
+            if f"U_{name}" in code:
+                code = re.sub(r"(\n    n = x\.shape\[0\]\n)", rf"\1    U_{name} = {name}[0]\n", code, count=1)
+        return code
 
     def _tl_reference(self, f, df, extra) -> str:
         """The total Lagrangian form's set-up, run once on the reference positions X:

@@ -13,12 +13,16 @@ PHYSICS = {
 }
 
 
-def _accelerations(case, split):
+def _accelerations(case, split, uniform=None):
+    """One step from a perturbed state; ``split=False`` or ``uniform=()`` rebuild the
+    scene's step with full rows or with per-neighbour reads of m and cs."""
     sim = Simulation(case)
     sc = sim.scene
-    if not split:
-        sc.stack = Stack(sc.stack.dim, sc.stack.kernel, sc.stack.terms, split=False)
+    if not split or uniform is not None:
+        sc.stack = Stack(sc.stack.dim, sc.stack.kernel, sc.stack.terms, split=split,
+                         uniform=sc.stack.uniform if uniform is None else uniform)
         sim.mod = sc.stack.module()
+        sim.Q = np.zeros((sc.n, sc.stack.packed_columns()))
     st = sim.state
     rng = np.random.default_rng(7)
     st.v[:] = 0.01 * rng.normal(size=st.v.shape)  # approaching pairs: viscosity acts
@@ -48,3 +52,23 @@ def test_total_form_with_hourglass_keeps_full_rows():
     case = block_case(6, 6, physics={"formulation": "total", "hourglass": {"alpha": 10.0}}, steps=1)
     sim = Simulation(case)
     assert not sim.scene.stack.split
+
+
+def test_uniform_mass_and_sound_speed_are_read_once_with_the_same_result():
+    """A one-material lattice scene has one mass and one sound speed: the pair loops read
+    them once (Stack.uniform) and give the accelerations of the per-neighbour reads."""
+    case = block_case(12, 10, physics=PHYSICS["viscous_stress"], steps=1, spacing=1.0)
+    sim = Simulation(case)
+    assert sim.scene.stack.uniform == ("m", "cs")
+    assert "U_m" in sim.scene.stack.source() and "m[j]" not in sim.scene.stack.source()
+    _, a_uniform, _ = _accelerations(case, True)
+    _, a_each, _ = _accelerations(case, True, uniform=())
+    np.testing.assert_allclose(a_uniform, a_each, rtol=0, atol=1e-13 * np.abs(a_each).max())
+
+
+def test_two_materials_are_not_uniform():
+    case = block_case(6, 6, extra={"bodies": [
+        {"name": "a", "geometry": {"shape": {"kind": "rectangle", "origin": [0, 0], "size": [6, 6]}}},
+        {"name": "b", "geometry": {"shape": {"kind": "rectangle", "origin": [6, 0], "size": [6, 6]}},
+         "material": {"E": 2.0, "rho": 3.0}}]})
+    assert Simulation(case).scene.stack.uniform == ()

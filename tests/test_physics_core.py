@@ -214,7 +214,9 @@ def test_pass2_neighbour_reads_are_packed_into_one_row():
     sim.advance(2, np.inf, np.zeros((2, len(sim.diag_cols))))
     st, sc = sim.state, sim.scene
     arrays = {"x": st.x, "v": st.v, "m": sc.m, "rho": st.rho, "cs": sc.cs, "sr2": st.sr2, "R": st.extra["R"]}
-    assert len(sim.scene.stack.packed) == 13
+    # x (2), sr2 (3), v (2), rho, R (3): m and cs are one value each here (Stack.uniform)
+    assert sim.scene.stack.uniform == ("m", "cs")
+    assert len(sim.scene.stack.packed) == 11
     for c, ref in enumerate(sim.scene.stack.packed):
         name, _, rest = ref.partition("[j")
         idx = tuple(int(t) for t in rest.strip("]").split(",")[1:] if t.strip())

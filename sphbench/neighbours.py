@@ -150,6 +150,15 @@ def _scan(x, xs, bs, body, mask, all_allowed, cutoff, ci, dims, cstart, slin, ra
         xi2 = x[i, 2] if d > 2 else 0.0
         for k in range(nrun):
             p0, p1 = _run(i, (k // 5 if d == 3 else k) - 2, k % 5 - 2, ci, dims, cstart, slin)
+            if d == 2 and all_allowed:  # the common case, without the third component and the mask
+                for p in range(np.uint64(p0), np.uint64(p1)):
+                    t0 = xi0 - xs[p, 0]
+                    t1 = xi1 - xs[p, 1]
+                    keep = (t0 * t0 + t1 * t1 < rc2) & (p != own)
+                    scratch[base + np.uint64(c)] = p
+                    c += keep
+                    below += keep & (p < own)
+                continue
             for p in range(np.uint64(p0), np.uint64(p1)):
                 t0 = xi0 - xs[p, 0]
                 t1 = xi1 - xs[p, 1]

@@ -72,3 +72,35 @@ def test_two_materials_are_not_uniform():
         {"name": "b", "geometry": {"shape": {"kind": "rectangle", "origin": [6, 0], "size": [6, 6]}},
          "material": {"E": 2.0, "rho": 3.0}}]})
     assert Simulation(case).scene.stack.uniform == ()
+
+
+def test_split_rows_in_3d_give_the_full_row_accelerations():
+    from sphbench.catalogue import validate
+
+    d = {"name": "cube3d", "dimension": 3,
+         "bodies": [{"name": "a", "geometry": {"shape": {"kind": "rectangle", "origin": [0, 0, 0], "size": [5, 5, 4]}}}],
+         "physics": {"viscosity": {"alpha": 1.0}, "xsph": {"eps": 0.5}, "artificial_stress": {"n": 4}},
+         "time": {"steps": 1}, "output": {"frames": 1}}
+    case = validate(d, "t")
+
+    def accel(split):
+        sim = Simulation(case)
+        sc = sim.scene
+        if not split:
+            sc.stack = Stack(3, sc.stack.kernel, sc.stack.terms, split=False, uniform=sc.stack.uniform)
+            sim.mod = sc.stack.module()
+            sim.Q = np.zeros((sc.n, sc.stack.packed_columns()))
+        st = sim.state
+        r = np.random.default_rng(3)
+        st.v[:] = 0.01 * r.normal(size=st.v.shape)
+        st.x[:] += 0.05 * r.normal(size=st.x.shape)
+        st.S[:] = 0.01 * r.normal(size=(sc.n, 3, 3))
+        st.S[:] = 0.5 * (st.S + st.S.transpose(0, 2, 1))
+        sim.rebuild()
+        assert sim.advance(1, np.inf, np.zeros((1, len(sim.diag_cols))))[0] == 1
+        return sc.stack.split, st.acc.copy()
+
+    s1, a1 = accel(True)
+    s0, a0 = accel(False)
+    assert s1 and not s0 and np.abs(a0).max() > 0
+    np.testing.assert_allclose(a1, a0, rtol=0, atol=1e-12 * np.abs(a0).max())

@@ -220,7 +220,8 @@ def _room(work, name, size, dtype):
     """A 1D array of ``size`` entries: a view of a buffer kept in ``work`` (grown by a
     quarter when too small) or, without ``work``, a new array. A list rebuilt every few
     dozen steps then writes into memory it has written before: fresh pages of a new
-    array cost a page fault each on first touch (about 40% of a rebuild, measured)."""
+    array cost a page fault each on first touch (reusing them took 11% off the rings'
+    neighbour-search time per step, benchmarks/peer_pysph.py --phases)."""
     if work is None:
         return np.empty(size, dtype)
     buf = work.get(name)

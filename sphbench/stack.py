@@ -62,10 +62,10 @@ GENERATOR_VERSION = "2"
 # is the same computation to round-off. 2.1: vectorised pair loops, packed neighbour
 # rows, closed-form 2D principal stresses; a 3000-step plate_hole run agrees with
 # revision 2.0 to 5e-10 of the largest velocity and 5e-11 of the largest stress.
-# 2.2: pass 2 evaluates each pair once on split rows (neighbours.build_split), the lists
-# are sorted by cell, the block sums of the diagnostics are reassociated; a 3000-step
-# plate_hole run agrees with revision 2.1 to 3e-10 of the largest velocity and 3e-11 of
-# the largest stress.
+# 2.2: pass 2 evaluates each pair once on split rows (neighbours.build_split), the block
+# sums of the diagnostics are reassociated, the default skin is "auto" (other zero-weight
+# list entries); a 3000-step plate_hole run agrees with revision 2.1 to 3e-10 of the
+# largest velocity and 3e-11 of the largest stress.
 GENERATOR_REVISION = "2.2"
 
 

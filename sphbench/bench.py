@@ -96,14 +96,13 @@ def phase_split(sim: Simulation, steps: int, rebuild_rate: float, blocks: int = 
     for _ in range(blocks):
         acc_t = dict.fromkeys(names, 0.0)
         for _ in range(steps):
-            s, idx = sim.nlist
+            s, idx, mid, mir = sim.lists()
             t = time.perf_counter()
             m.pass1(st.x, st.v, sc.m, st.rho, s, idx, sim.pw, sc.h, sc.wfac, sim.prm, st.L, st.drho, st.xs, *extra)
             t1 = time.perf_counter()
             m.update(dt, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2,
                      st.x, st.v, sc.m, sc.cs, sim.Q, *extra)
             t2 = time.perf_counter()
-            s, idx, mid, mir = sim.lists()
             m.pass2(st.x, st.v, sc.m, st.rho, sc.cs, st.sr2, sim.Q, s, idx, mid, mir, sim.pw, sim.F, sc.h, sc.wfac,
                     sim.prm, st.acc, *extra)
             if sc.stack.split:  # each pair's share for j: part of the acceleration pass

@@ -91,7 +91,7 @@ def _run(i, o0, o1, ci, dims, cstart, slin):
     come from ``cstart`` (one entry per cell) or, where the grid would be too large for
     that (``cstart`` empty: bodies far apart, an escaped particle), by binary search in
     the particles' sorted cell numbers ``slin``. Runs come in increasing position, so a
-    row, written run by run, is sorted by cell-sorted position (``_mirrors`` uses it)."""
+    row, written run by run, is sorted by cell-sorted position (``_finalize`` uses it)."""
     last = ci.shape[1] - 1
     cl = ci[i, last]
     lo = max(cl - 2, 0)
@@ -213,7 +213,7 @@ def _prepare(x, body, mask, cutoff):
         slin = lin[order]
         cstart = np.empty(0, np.int64)
     xs, bs = _sorted(x, body, order)
-    return (x, xs, bs, body, mask, bool(mask.all()), cutoff, ci, dims, cstart, slin), order
+    return (x, xs, bs, body, mask, bool(mask.all()), cutoff), (ci, dims, cstart, slin), order
 
 
 def _room(work, name, size, dtype):
@@ -232,17 +232,16 @@ def _room(work, name, size, dtype):
 
 def _lists(x, body, mask, cutoff, work, split):
     n = x.shape[0]
-    args, order = _prepare(x, body, mask, cutoff)
-    ci, dims, cstart, slin = args[7], args[8], args[9], args[10]
+    pts, grid, order = _prepare(x, body, mask, cutoff)
     soff = np.zeros(n + 1, np.int64)
-    _capacity(ci, dims, cstart, slin, soff)
+    _capacity(*grid, soff)
     np.cumsum(soff, out=soff)
     rank = np.empty(n, np.int64)
     rank[order] = np.arange(n)
     scratch = _room(work, "scratch", soff[-1], np.dtype(np.int32 if n < 2**31 else np.int64))
     start = np.zeros(n + 1, np.int64)
     low = np.empty(n, np.int64)
-    _scan(*args, rank, soff, scratch, start, low)
+    _scan(*pts, *grid, rank, soff, scratch, start, low)
     np.cumsum(start, out=start)
     index = _room(work, "index", start[-1], np.dtype(np.int32))  # int32 halves the pair loops' memory traffic
     mdt = np.dtype(np.int64 if start[-1] >= 2**31 else np.int32)

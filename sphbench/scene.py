@@ -155,7 +155,7 @@ def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
     stack = Stack(d, case.kernel.kind, terms, uniform=uniform)
     scene = Scene(case, x, v, m_all, np.concatenate(rho0), np.concatenate(K), np.concatenate(G),
                   cs_all, body, names, vmask, vpres, cond, cond_names, kmask, stack,
-                  extra=force_condition.fill(n, d, np.concatenate(ms), loads) if loads else {})
+                  extra=force_condition.fill(n, d, m_all, loads) if loads else {})
     for term in stack.terms:  # initial values of the terms' own arrays
         scene.extra.update(term.scene_arrays(scene))
     return scene

@@ -242,7 +242,7 @@ pw0[k] = gr
 @njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
 def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
     n = x.shape[0]
-    supp2 = 4.0 * h * h
+UNIFORM_PLACEHOLDER    supp2 = 4.0 * h * h
     inv_h = 1.0 / h
     wfac_h = wfac / h
 {_ind(pw_rows, 1)}{_ind(prm, 1)}    for i in prange(n):
@@ -342,7 +342,7 @@ def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{ext
 @njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
 def pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, nmid, nmir, pw, F, h, wfac, prm, acc{extra}):
     n = x.shape[0]
-{_ind(pw_rows, 1)}{_ind(F_rows, 1)}{_ind(prm, 1)}    for i in prange(n):
+UNIFORM_PLACEHOLDER{_ind(pw_rows, 1)}{_ind(F_rows, 1)}{_ind(prm, 1)}    for i in prange(n):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
         csi = cs[i]
         mi = m[i]
@@ -446,7 +446,7 @@ PACKED = {self.packed!r}
 PARAMS = {self.params!r}
 ARRAYS = {self.arrays!r}
 '''
-        return head + self._uniform_reads(p1) + up + self._uniform_reads(p2) + integ + adv
+        return head + self._uniform_defs(self._uniform_reads(p1)) + up + self._uniform_defs(p2) + integ + adv
 
     def _uniform_reads(self, code: str) -> str:
         """Each pair function reads a uniform array's value once (``U_m = m[0]``) instead
@@ -454,9 +454,12 @@ ARRAYS = {self.arrays!r}
         neighbour otherwise)."""
         for name in self.uniform:
             code = re.sub(rf"\b{name}\[j\]", f"U_{name}", code)
-            if f"U_{name}" in code:
-                code = re.sub(r"(\n    n = x\.shape\[0\]\n)", rf"\1    U_{name} = {name}[0]\n", code, count=1)
         return code
+
+    def _uniform_defs(self, code: str) -> str:
+        """The function's ``U_<name> = <name>[0]`` lines, for the uniform values it reads."""
+        defs = "".join(f"    U_{u} = {u}[0]\n" for u in self.uniform if f"U_{u}" in code)
+        return code.replace("UNIFORM_PLACEHOLDER", defs)
 
     def _tl_reference(self, f, df, extra) -> str:
         """The total Lagrangian form's set-up, run once on the reference positions X:

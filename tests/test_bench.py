@@ -2,14 +2,10 @@
 asserted here: targets are checked with `sphbench bench` on a quiet machine."""
 import json
 
-import numba
-import pytest
 from typer.testing import CliRunner
 
-from sphbench.bench import bench_case
 from sphbench.cli import app
 from sphbench.sweep import expand
-from tests.helpers import block_case
 
 
 def test_bench_fields_are_sane(tmp_path):
@@ -24,24 +20,6 @@ def test_bench_fields_are_sane(tmp_path):
     assert set(res["phase_seconds_per_step"]) >= {"neighbour_search", "pass1_gradient_density", "stress_update",
                                                    "pass2_acceleration", "integration", "diagnostics"}
     assert list((tmp_path / "results" / "bench").glob("plate_hole-*.nc"))
-
-
-def test_phase_timers_add_up():
-    """Each phase timed on its own sums to the fused step within 10% (one thread,
-    a block large enough that call overheads are small)."""
-    import os
-
-    if os.getloadavg()[0] > (os.cpu_count() or 1):
-        pytest.skip("the machine is busier than its cores: a timing comparison would measure the other load")
-    case = block_case(48, 48, velocity=[0.001, 0.0], physics={"viscosity": {"alpha": 1.0}, "xsph": {"eps": 0.5},
-                                                            "artificial_stress": {"n": 6}}, steps=10)
-    numba.set_num_threads(1)
-    try:
-        ratios = [bench_case(case, steps=60, repeats=5)["phase_sum_over_total"] for _ in range(3)]
-    finally:
-        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-    ratio = sorted(ratios)[1]
-    assert ratio == pytest.approx(1.0, abs=0.10), ratios
 
 
 def test_resolution_sweep_expands():

@@ -8,7 +8,7 @@ Each kernel has a support radius of 2h (q = r/h < 2) and is split into
 so the numba pair loops call the small shape functions ``*_f`` and ``*_df`` and
 multiply by a factor computed once per run (:func:`kernel_factor`).
 
-Cubic spline (Monaghan & Lattanzio 1985), PHYSICS.md section 1:
+Cubic spline (Monaghan & Lattanzio 1985), docs/PHYSICS.md section 1:
     f(q) = 1 - 1.5 q^2 + 0.75 q^3   (0 <= q < 1)
          = 0.25 (2 - q)^3           (1 <= q < 2)
     norm = 2/3, 10/(7 pi), 1/pi     (1D, 2D, 3D)

@@ -1,4 +1,4 @@
-"""Penalty contact and Coulomb friction between bodies (thesis Ch. 4; PHYSICS.md 3).
+"""Penalty contact and Coulomb friction between bodies (thesis Ch. 4; docs/PHYSICS.md section 3).
 
 Bodies in contact (``[[interactions]] mode = "contact"``) have no kernel
 interaction across; they meet only through the forces below. The term exists

@@ -1,4 +1,4 @@
-"""Continuum damage on tension only (thesis 5.3.2; PHYSICS.md section 5).
+"""Continuum damage on tension only (thesis 5.3.2; docs/PHYSICS.md section 5).
 
 A damage variable D in [0, 1] per particle weakens the tensile part of the
 stress: the stress that the momentum equation sees is the undamaged (effective)

@@ -1,5 +1,5 @@
 """von Mises elastic-perfectly plastic material, radial return (thesis 5.2, after
-Gray & Monaghan 2004; PHYSICS.md section 4).
+Gray & Monaghan 2004; docs/PHYSICS.md section 4).
 
 After each Jaumann/Hooke update of the deviatoric stress S (the ``update``
 insertion point, where the new components n{a}{b} are still local), the trial

@@ -459,7 +459,7 @@ def report_friction(name: str, out_dir):
                 a.set_xlabel("mu")
                 a.grid(alpha=0.3)
                 a.legend(fontsize=7)
-            fig.suptitle("Coulomb reference (PHYSICS.md 6): deceleration mu g, rolling from 2/3 v0", fontsize=9)
+            fig.suptitle("Coulomb reference (docs/PHYSICS.md 6): deceleration mu g, rolling from 2/3 v0", fontsize=9)
             fig.tight_layout()
             pages.savefig(fig)
             plt.close(fig)

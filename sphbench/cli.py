@@ -95,7 +95,7 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
         threads: Optional[int] = typer.Option(None, "--threads", help="numba threads (default: all cores)"),
         quiet: bool = typer.Option(False, "--quiet", help="no progress bar")):
     """Run every variant of a case (or one); each is stored as results/<case>/<run-id>/run.nc."""
-    from .runner import run_case, set_threads
+    from .runner import set_threads
 
     cases = _cases(case, variant, set_, spec)
     set_threads(threads)
@@ -109,10 +109,11 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
         except ValueError as e:
             fail(str(e))
         typer.echo(f"{label}: {n} particles", err=True)
-        res = _run_with_progress(c, label, force, quiet)
-        if isinstance(res, Path):
-            typer.echo(f"{label}: complete run with the same spec exists: {res} (use --force to rerun)")
+        out = _run_with_progress(c, label, force, quiet)
+        if out.reused:
+            typer.echo(f"{label}: complete run with the same spec exists: {out.path} (use --force to rerun)")
             continue
+        res = out.result
         typer.echo(f"{label}: {res.status}, {res.particles} particles, {res.steps} steps, "
                    f"{res.wall_seconds:.2f} s wall (+{res.compile_seconds:.1f} s compile), "
                    f"{res.particle_steps_per_second:.3g} particle-steps/s -> {res.path}")

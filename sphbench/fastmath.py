@@ -4,8 +4,8 @@
 class FastMathFlags(set):
     """A set of fast-math flags that prints in sorted order. numba writes the flags
     into its cache entries as ``str(set)``, whose order follows the per-process string
-    hash, so with a plain set a second process found the cached machine code under
-    another name and compiled again (5.9 s instead of 0.3 s, measured)."""
+    hash: with a plain set a second process would look for the cached machine code
+    under another name and compile again (5.9 s instead of 0.3 s, measured)."""
 
     def __repr__(self):
         return "{" + ", ".join(repr(f) for f in sorted(self)) + "}"

@@ -1,4 +1,4 @@
-"""Measures of conservation and integrity computed from stored runs (issue 4).
+"""Measures of conservation and integrity computed from stored runs.
 
 Pure numpy/scipy on the arrays of a run dataset (``store.read``): frames of
 ``position`` and ``velocity`` (time, particle, axis), ``mass`` and ``body``

@@ -1,71 +1,61 @@
-"""Run cases by name: variants, run ids, reuse of complete results, progress."""
+"""Run resolved cases: a stored run that counts is reused (runs.reusable), else the case runs and is stored."""
 from __future__ import annotations
 
-import functools
 import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 from . import store
-from .catalogue import load_all, spec_hash
+from .catalogue import load_all
 from .integrate import RunResult, Simulation
+from .runs import reusable, run_id
 from .spec import Case
 
 
-def run_id(case: Case) -> str:
-    return f"{case.variant or 'base'}-{spec_hash(case)[:10]}"
-
-
-def stored_spec_hash(path: Path) -> str | None:
-    """The spec hash of a stored run's spec, read back with the current spec models
-    (None when they reject it): a field added later with a default that leaves
-    behaviour as it was does not change it."""
-    try:
-        return _rehash(store.run_attrs(path)["spec"])
-    except Exception:  # noqa: BLE001 - a spec the current models reject matches nothing
-        return None
-
-
-@functools.lru_cache(maxsize=4096)
-def _rehash(spec_text: str) -> str:
-    import tomllib
-
-    from .catalogue import resolve_raw
-
-    return spec_hash(resolve_raw(tomllib.loads(spec_text), "run.nc"))
-
-
 def existing(case: Case) -> Path | None:
-    """A complete run of exactly this spec made by the current engine, if any: the
-    run folder of its id, or else a run of the same variant whose stored spec has
-    the same hash (stored_spec_hash)."""
-    from .stack import GENERATOR_VERSION
+    """A stored run that may be taken instead of running ``case`` (runs.reusable:
+    complete, same spec, current engine)."""
+    return reusable(case)
 
-    def current(p):
-        a = store.run_attrs(p)
-        return a.get("status") == "complete" and str(a.get("engine_version")) == GENERATOR_VERSION
 
-    p = store.run_dir(case.name, run_id(case)) / "run.nc"
-    if p.exists() and current(p):
-        return p
-    want = spec_hash(case)
-    for q in reversed(store.runs(case.name, case.variant)):
-        if q != p and current(q) and stored_spec_hash(q) == want:
-            return q
-    return None
+@dataclass(frozen=True)
+class Outcome:
+    """What ``run_case`` did: the stored run's path (None when not saved), whether an
+    existing run was reused instead of running, and the run's result when it ran."""
+
+    path: Path | None
+    reused: bool
+    result: RunResult | None = None
+
+    @property
+    def status(self) -> str:
+        return "complete" if self.result is None else self.result.status
+
+    @property
+    def message(self) -> str:
+        return "reused" if self.result is None else self.result.message
+
+    @property
+    def dataset(self):
+        """The run's dataset: the one in memory when it ran unsaved, else read from its file."""
+        if self.result is not None and self.result.dataset is not None:
+            return self.result.dataset
+        return None if self.path is None else store.read(self.path)
 
 
 def run_case(case: Case, force: bool = False, progress: Callable[[float], None] | None = None,
-             save: bool = True, extra_attrs: dict | None = None) -> RunResult | Path:
-    """Run one resolved case; returns the path of an existing complete run with the
-    same spec hash instead, unless ``force``."""
+             save: bool = True, extra_attrs: dict | None = None) -> Outcome:
+    """Run one resolved case, or (unless ``force``) reuse a stored run that counts
+    for it (runs.reusable: never one of an older engine)."""
     if save and not force:
         p = existing(case)
         if p is not None:
-            return p
+            return Outcome(p, True)
     sim = Simulation(case)
     out = store.run_dir(case.name, run_id(case)) if save else None
-    return sim.run(out, progress=progress, extra_attrs=extra_attrs)
+    res = sim.run(out, progress=progress, extra_attrs=extra_attrs)
+    return Outcome(res.path, False, res)
 
 
 def set_threads(threads: int | None) -> None:

@@ -248,19 +248,14 @@ SUITE: list[SuiteCase] = [
 
 
 def run_one(case: Case, force: bool = False):
-    """Run a case through the runner and return its stored dataset; unless ``force``,
-    a stored complete run of the same spec (report.collisions.current_runs: the same
-    spec when read with the current models) is reused instead."""
-    from .report import current_runs
+    """Run a case through the runner and return its stored dataset and what happened
+    ("reused" or the run's message); unless ``force``, a stored run that counts for
+    it (runs.reusable: complete, same spec, current engine) is taken instead. A run
+    of an older engine is never judged as a fresh verdict: the case runs again."""
     from .runner import run_case
 
-    if not force:
-        for ds in current_runs([case]).values():
-            if ds.attrs.get("status") == "complete":
-                return ds, "reused"
     res = run_case(case, force=force)
-    path = res if not hasattr(res, "path") else res.path
-    return store.read(path), (res.message if hasattr(res, "message") else "reused")
+    return store.read(res.path), res.message
 
 
 def run_suite(names: list[str] | None = None, force: bool = False, echo=None) -> list[dict]:

@@ -119,10 +119,11 @@ def _run_point(case_json: str, threads: int, force: bool, sweep: str = "", point
     case = Case.model_validate_json(case_json)
     t0 = time.perf_counter()
     res = run_case(case, force=force, extra_attrs={"sweep": sweep, "sweep_point": point})
-    if isinstance(res, Path):
-        return {"status": "reused", "path": str(res), "steps": -1, "wall_seconds": 0.0, "message": ""}
-    return {"status": res.status, "path": str(res.path), "steps": res.steps, "wall_seconds": res.wall_seconds,
-            "message": res.message, "elapsed": time.perf_counter() - t0}
+    if res.reused:
+        return {"status": "reused", "path": str(res.path), "steps": -1, "wall_seconds": 0.0, "message": ""}
+    r = res.result
+    return {"status": r.status, "path": str(r.path), "steps": r.steps, "wall_seconds": r.wall_seconds,
+            "message": r.message, "elapsed": time.perf_counter() - t0}
 
 
 def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set=None,

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..runs import catalogue_runs, case_of, reported as current_runs, specified_runs, sweep_cases, warn_engine  # noqa: F401
+
 # case name -> module (under sphbench.report) that reports it
 REPORTS = {
     "plate_hole": "plate_hole",
@@ -46,132 +48,6 @@ def report_case(name: str, out_dir: Path):
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     return mod.report(name, out_dir)
-
-
-def case_of(ds):
-    """The resolved case a stored run was made with (its spec attribute, validated)."""
-    import tomllib
-
-    from ..catalogue import resolve_raw
-
-    return resolve_raw(tomllib.loads(ds.attrs["spec"]), "run.nc")
-
-
-def current_runs(cases) -> dict:
-    """The stored runs of these resolved cases as they are specified now, that ran to
-    their end or stopped unstable (an unstable run keeps its frames up to the trouble
-    and is reported as such): spec hash -> dataset, the newest run of each spec.
-
-    A stored run matches when its own spec, read back with the current spec models,
-    has the case's spec hash: a field added to the models later with a default (that
-    leaves behaviour as it was) does not orphan the runs made before it; a run of an
-    older or different setting (an experiment with ``--set``) does not match."""
-    from .. import store
-    from ..catalogue import spec_hash
-    from ..runner import stored_spec_hash
-
-    want = {spec_hash(c) for c in cases}
-    out = {}
-    for name in sorted({c.name for c in cases}):
-        for p in store.runs(name, status=None):  # oldest first: a newer run replaces an older
-            if store.run_attrs(p).get("status") not in ("complete", "unstable"):
-                continue
-            h = stored_spec_hash(p)
-            if h in want:
-                out[h] = store.read(p)
-    return out
-
-
-def sweep_cases(name: str) -> list:
-    """The resolved points of every catalogue sweep of case ``name``."""
-    from ..sweep import expand, sweep_paths
-
-    from ..catalogue import read_toml
-
-    cases = []
-    for sweep, path in sorted(sweep_paths().items()):
-        if read_toml(path).get("case") != name:
-            continue
-        cases += [p.case for p in expand(sweep)[1]]
-    return cases
-
-
-def warn_engine(name: str, runs: dict) -> None:
-    """Warn (stderr) about runs made by an older engine."""
-    import sys
-
-    from ..stack import GENERATOR_VERSION
-
-    for key, ds in runs.items():
-        if str(ds.attrs.get("engine_version")) != GENERATOR_VERSION:
-            print(f"warning: {name}/{key}: this run was made by an older engine (version "
-                  f"{ds.attrs.get('engine_version', '1')}, now {GENERATOR_VERSION}); rerun it",
-                  file=sys.stderr)
-
-
-def _stand_in(name: str, variant, key: str):
-    """The latest complete non-sweep run of a variant, with a warning that it is not
-    the catalogue's setting (None when there is none)."""
-    import sys
-
-    from .. import store
-
-    for q in reversed(store.runs(name, variant)):
-        ds = store.read(q)
-        if not ds.attrs.get("sweep"):
-            print(f"warning: {name}/{key}: no run of the catalogue's spec; reporting {q.parent.name}, "
-                  f"run with other settings (`sphbench run {name}"
-                  f"{'' if variant is None else ' --variant ' + variant}` makes the catalogue's)",
-                  file=sys.stderr)
-            return ds
-    return None
-
-
-def specified_runs(name: str, sweeps: bool = True) -> list:
-    """Runs of the case's catalogue variants and (with ``sweeps``) of the points of its
-    catalogue sweeps, each exactly as specified now (current_runs): a list of
-    datasets, oldest first. Experiments run with ``--set`` are left out, except that
-    a catalogue variant with no run of its own (and no sweep point of it) is stood in
-    for by its latest non-sweep run, with a warning."""
-    from ..catalogue import load_all
-
-    variants = list(load_all(name))
-    runs = current_runs(variants + (sweep_cases(name) if sweeps else []))
-    have = {ds.attrs.get("variant") or None for ds in runs.values()}
-    out = list(runs.values())
-    for case in variants:
-        if case.variant not in have:
-            ds = _stand_in(case.name, case.variant, case.variant or "base")
-            if ds is not None:
-                out.append(ds)
-    warn_engine(name, {f"{ds.attrs.get('variant') or 'base'} ({ds.attrs.get('spec_hash', '')[:10]})": ds
-                       for ds in out})
-    return out
-
-
-def catalogue_runs(name: str) -> dict:
-    """The stored run of each catalogue variant of a case: variant name -> dataset.
-
-    The run of the variant exactly as the catalogue specifies it now (current_runs)
-    comes first; failing that, the latest complete run of that variant made by
-    `sphbench run` (with --set, say), never a sweep point, with a warning that it is
-    not the catalogue's setting. Variants never run are absent."""
-    from ..catalogue import load_all, spec_hash
-
-    out = {}
-    cases = list(load_all(name))
-    cur = current_runs(cases)
-    for case in cases:
-        key = case.variant or "base"
-        h = spec_hash(case)
-        if h in cur:
-            out[key] = cur[h]
-            continue
-        ds = _stand_in(case.name, case.variant, key)
-        if ds is not None:
-            out[key] = ds
-    warn_engine(name, out)
-    return out
 
 
 def clean(obj):

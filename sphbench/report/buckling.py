@@ -79,7 +79,6 @@ import tomllib
 
 import numpy as np
 
-from .. import store
 from ..catalogue import resolve_raw
 from ..reference import analytic as an
 from . import pdf_pages, write_json
@@ -611,23 +610,26 @@ def _group_key(r):
 
 
 def collect(name: str) -> dict:
-    """Analyse every complete run of the case made by the current engine (runs of
-    another generator version are left out); the latest run of each (role, end, L,
-    spacing, periods, damping, drive) wins."""
-    from ..stack import GENERATOR_VERSION
+    """Analyse every complete run of the case's catalogue variants and sweep points as
+    they are specified now (runs.specified_runs; a run of an older engine only with a
+    warning); the latest run of each (role, end, L, spacing, periods, damping, drive)
+    wins."""
+    from ..runs import load, matching, specified_cases, warn_engine
 
-    paths = store.runs(name)
     res = {}
-    for p in paths:
-        ds = store.read(p)
-        if str(ds.attrs.get("engine_version")) != GENERATOR_VERSION:
+    runs = {}
+    for s in matching(specified_cases(name), statuses=("complete",)).values():
+        ds = load(s.path)
+        if ds is None:
             continue
+        runs[f"{ds.attrs.get('variant') or ds.attrs.get('sweep_point') or 'base'} ({s.spec_hash[:10]})"] = ds
         r = analyse(ds)
-        r["path"] = str(p)
+        r["path"] = str(s.path)
         res[_group_key(r)] = r
+    warn_engine(name, runs)
     if not res:
-        raise FileNotFoundError(f"no complete run of {name} by engine {GENERATOR_VERSION}: run `sphbench sweep "
-                                f"slenderness` and `sphbench run {name}` first")
+        raise FileNotFoundError(f"no complete run of {name}: run `sphbench sweep slenderness` and "
+                                f"`sphbench run {name}` first")
     return res
 
 

@@ -37,20 +37,11 @@ DYNAMIC = "penalty_bounce_resolution"
 
 
 def _sweep_runs(sweep: str) -> list:
-    """(point name, dataset) for every point of the sweep with a complete run of its
-    spec as the catalogue gives it now (report.current_runs), in the sweep's order."""
-    from ..catalogue import spec_hash
-    from ..sweep import expand
-    from . import current_runs
+    """(point name, dataset) for every point of the sweep whose run as the catalogue
+    specifies it now (runs.sweep_runs) is complete, in the sweep's order."""
+    from ..runs import sweep_runs
 
-    _, points = expand(sweep)
-    cur = current_runs([p.case for p in points])
-    out = []
-    for p in points:
-        ds = cur.get(spec_hash(p.case))
-        if ds is not None and ds.attrs.get("status") == "complete":
-            out.append((p.name, ds))
-    return out
+    return [(n, ds) for n, ds in sweep_runs(sweep) if ds.attrs.get("status") == "complete"]
 
 
 def _points():

@@ -237,7 +237,7 @@ def stability(cases: Optional[List[str]] = typer.Argument(None, help="suite case
               as_json: bool = typer.Option(False, "--json", help="print the table as a JSON list of objects"),
               force: bool = typer.Option(False, "--force", help="rerun cases that already have a complete run"),
               threads: Optional[int] = typer.Option(None, "--threads", help="numba threads (default: all cores)")):
-    """Run the stability suite (hard cases, issue 4) and print case, verdict, the measure behind it and
+    """Run the stability suite (hard cases) and print case, verdict, the measure behind it and
     the step at which trouble began. Verdicts come from measured quantities only (sphbench/stability.py)."""
     from .runner import set_threads
     from .stability import SUITE, format_table, run_suite
@@ -257,6 +257,93 @@ def stability(cases: Optional[List[str]] = typer.Argument(None, help="suite case
         typer.echo(json.dumps(clean(rows), indent=2))
     else:
         typer.echo(format_table(rows))
+
+
+@app.command()
+def docs(reports: Path = typer.Option(Path("reports"), "--reports",
+                                      help="folder of report JSON to snapshot into docs/data/"),
+         check: bool = typer.Option(False, "--check", help="render from docs/data/ only and fail if "
+                                    "docs/RESULTS.md differs; copy nothing"),
+         strict: bool = typer.Option(False, "--strict", help="fail when a figure has no value in the JSON")):
+    """Regenerate docs/RESULTS.md: copy the reports/*.json that docs/RESULTS.md.in names into
+    docs/data/, then render the template from that snapshot."""
+    from .results_doc import TemplateError, build, docs_dir, snapshot
+
+    root = docs_dir()
+    if not (root / "RESULTS.md.in").exists():
+        fail(f"docs: no template {root / 'RESULTS.md.in'}")
+    try:
+        if not check:
+            copied, absent = snapshot(reports, root)
+            typer.echo(f"docs: snapshot {len(copied)} report(s) from {reports} into {root / 'data'}"
+                       + (f"; no {', '.join(a + '.json' for a in absent)} there (kept the snapshot's)"
+                          if absent else ""), err=True)
+        out = build(root)
+    except (TemplateError, ValueError) as e:
+        fail(f"docs: {e}")
+    for m in out.missing:
+        typer.echo(f"not measured: {m}", err=True)
+    target = root / "RESULTS.md"
+    if check:
+        if not target.exists() or target.read_text() != out.text:
+            fail(f"docs: {target} is not what {root / 'RESULTS.md.in'} and {root / 'data'} render "
+                 f"(run `sphbench docs`)", 1)
+        typer.echo(f"docs: {target} matches its template and snapshot")
+    else:
+        tmp = target.with_name(".RESULTS.md.tmp")
+        tmp.write_text(out.text)
+        tmp.replace(target)
+        typer.echo(f"docs: {target} ({len(out.used)} reports, {len(out.missing)} figures not measured)")
+    if strict and out.missing:
+        raise typer.Exit(1)
+
+
+@app.command()
+def export(run: str = typer.Argument(..., help="a run.nc file, its run folder, or a case name (its newest "
+                                     "complete run)"),
+           variant: Optional[str] = typer.Option(None, "--variant", help="with a case name: that variant's newest run"),
+           out: Optional[Path] = typer.Option(None, "--out", help="folder for the files (default: vtk/ beside run.nc)"),
+           frames: Optional[str] = typer.Option(None, "--frames", help="frames to write: '0,10,-1' (negative from "
+                                                "the end) or a start:stop:step slice such as '::5' (default: all)")):
+    """Write a run for ParaView: one VTK .vtu file per frame (points with velocity, stress tensor, von Mises
+    stress, pressure, density, mass, body and every stored per-particle field such as damage or plastic
+    strain) and a .pvd time series that ParaView opens in one step."""
+    from .api import find_run
+    from .export import export_vtk
+
+    try:
+        pvd = export_vtk(find_run(run, variant), out, frames)
+    except (FileNotFoundError, ValueError) as e:
+        fail(str(e))
+    from .export import read_pvd
+
+    typer.echo(f"{pvd} ({len(read_pvd(pvd))} frame files)")
+
+
+@app.command()
+def animate(run: str = typer.Argument(..., help="a run.nc file, its run folder, or a case name (its newest "
+                                      "complete run)"),
+            field: str = typer.Option("von_mises", "--field", help="colour by: von_mises, pressure, density, speed, "
+                                      "velocity_x, stress_xx, stress_xy, damage, plastic_strain, body, ... (a wrong "
+                                      "name lists the run's fields)"),
+            variant: Optional[str] = typer.Option(None, "--variant", help="with a case name: that variant's newest run"),
+            out: Optional[Path] = typer.Option(None, "--out", help="output file, .mp4 or .gif (default: "
+                                               "<field>.mp4 beside run.nc)"),
+            fps: int = typer.Option(10, "--fps", min=1, help="frames per second"),
+            frames: Optional[str] = typer.Option(None, "--frames", help="frames to show, as for export"),
+            limits: Optional[tuple[float, float]] = typer.Option(None, "--limits", help="colour range LO HI "
+                                                                  "(default: the field's range over the run)")):
+    """Animate a run: the particle map coloured by one field with fixed colour limits, a colour bar and the
+    time (3D: a plan view and a cut). MP4 through the ffmpeg that imageio-ffmpeg ships; GIF where that is
+    missing or --out ends in .gif."""
+    from .animate import animate_run
+    from .api import find_run
+
+    try:
+        path = animate_run(find_run(run, variant), field, out, fps=fps, frames=frames, limits=limits)
+    except (FileNotFoundError, ValueError) as e:
+        fail(str(e))
+    typer.echo(str(path))
 
 
 if __name__ == "__main__":

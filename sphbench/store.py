@@ -69,6 +69,63 @@ def make_dataset(frames: dict, diag: np.ndarray, diag_cols: list[str], static: d
     for k, v in attrs.items():
         ds.attrs[k] = v
     ds.attrs["sphbench_version"] = __version__
+    describe(ds)
+    return ds
+
+
+# CF-style metadata. Cases have no unit system of their own: lengths are in the unit of
+# `spacing`, stresses in that of the materials' E, densities in that of rho; the units
+# below are written in those base units, L (length), M (mass) and T (time: the unit in
+# which E = M L-1 T-2). 2D cases are plane strain per unit thickness.
+UNITS_CONVENTION = ("case units: L the length unit of the spec (spacing, sizes), M the mass unit, T the time "
+                    "unit, with E in M L-1 T-2 and rho in M L-3 as the spec gives them; 2D is per unit thickness")
+ATTRS: dict[str, tuple[str, str]] = {  # name -> (long_name, units)
+    "time": ("time", "T"),
+    "particle": ("particle index", "1"),
+    "step": ("step index", "1"),
+    "position": ("position", "L"),
+    "velocity": ("velocity", "L T-1"),
+    "stress": ("Cauchy stress", "M L-1 T-2"),
+    "stress_zz": ("out-of-plane Cauchy stress (plane strain)", "M L-1 T-2"),
+    "density": ("density", "M L-3"),
+    "frame_step": ("step index of the frame", "1"),
+    "mass": ("particle mass", "M"),
+    "body": ("body index (into the body_names attribute)", "1"),
+    "damage": ("damage", "1"),
+    "kappa": ("damage history variable (equivalent strain)", "1"),
+    "plastic_strain": ("equivalent plastic strain", "1"),
+    "time_of_step": ("time at the end of the step", "T"),
+    "dt": ("time step", "T"),
+    "kinetic_energy": ("kinetic energy", "M L2 T-2"),
+    "strain_energy": ("strain energy", "M L2 T-2"),
+    "max_speed": ("largest particle speed", "L T-1"),
+}
+STRING_COORDS = {"axis": "spatial axis", "i": "stress tensor row", "j": "stress tensor column"}
+
+
+def describe(ds: xr.Dataset) -> xr.Dataset:
+    """Set ``long_name`` and ``units`` on every variable and coordinate of a run
+    (``long_name`` only on the string coordinates), in place; returns ``ds``."""
+    for name in ds.variables:
+        if name in STRING_COORDS:
+            ds[name].attrs["long_name"] = STRING_COORDS[name]
+            continue
+        if name in ATTRS:
+            long_name, units = ATTRS[name]
+        elif name.startswith("momentum_"):
+            long_name, units = f"momentum, {name[-1]} component", "M L T-1"
+        elif name.startswith("angular_momentum_"):
+            long_name, units = f"angular momentum, {name[-1]} component", "M L2 T-1"
+        elif name.startswith("force_"):
+            cond, a = name[len("force_"):].rsplit("_", 1)
+            long_name, units = f"force on {cond}, {a} component", "M L T-2"
+        else:
+            ds[name].attrs.setdefault("long_name", name.replace("_", " "))
+            continue
+        ds[name].attrs.update(long_name=long_name, units=units)
+    ds["time"].attrs["standard_name"] = "time"
+    ds["time"].attrs["axis"] = "T"
+    ds.attrs["units_convention"] = UNITS_CONVENTION
     return ds
 
 

@@ -346,53 +346,5 @@ def animate(run: str = typer.Argument(..., help="a run.nc file, its run folder, 
     typer.echo(str(path))
 
 
-@app.command()
-def export(run: str = typer.Argument(..., help="a run.nc file, its run folder, or a case name (its newest "
-                                     "complete run)"),
-           variant: Optional[str] = typer.Option(None, "--variant", help="with a case name: that variant's newest run"),
-           out: Optional[Path] = typer.Option(None, "--out", help="folder for the files (default: vtk/ beside run.nc)"),
-           frames: Optional[str] = typer.Option(None, "--frames", help="frames to write: '0,10,-1' (negative from "
-                                                "the end) or a start:stop:step slice such as '::5' (default: all)")):
-    """Write a run for ParaView: one VTK .vtu file per frame (points with velocity, stress tensor, von Mises
-    stress, pressure, density, mass, body and every stored per-particle field such as damage or plastic
-    strain) and a .pvd time series that ParaView opens in one step."""
-    from .api import find_run
-    from .export import export_vtk
-
-    try:
-        pvd = export_vtk(find_run(run, variant), out, frames)
-    except (FileNotFoundError, ValueError) as e:
-        fail(str(e))
-    from .export import read_pvd
-
-    typer.echo(f"{pvd} ({len(read_pvd(pvd))} frame files)")
-
-
-@app.command()
-def animate(run: str = typer.Argument(..., help="a run.nc file, its run folder, or a case name (its newest "
-                                      "complete run)"),
-            field: str = typer.Option("von_mises", "--field", help="colour by: von_mises, pressure, density, speed, "
-                                      "velocity_x, stress_xx, stress_xy, damage, plastic_strain, body, ... (a wrong "
-                                      "name lists the run's fields)"),
-            variant: Optional[str] = typer.Option(None, "--variant", help="with a case name: that variant's newest run"),
-            out: Optional[Path] = typer.Option(None, "--out", help="output file, .mp4 or .gif (default: "
-                                               "<field>.mp4 beside run.nc)"),
-            fps: int = typer.Option(10, "--fps", min=1, help="frames per second"),
-            frames: Optional[str] = typer.Option(None, "--frames", help="frames to show, as for export"),
-            limits: Optional[tuple[float, float]] = typer.Option(None, "--limits", help="colour range LO HI "
-                                                                  "(default: the field's range over the run)")):
-    """Animate a run: the particle map coloured by one field with fixed colour limits, a colour bar and the
-    time (3D: a plan view and a cut). MP4 through the ffmpeg that imageio-ffmpeg ships; GIF where that is
-    missing or --out ends in .gif."""
-    from .animate import animate_run
-    from .api import find_run
-
-    try:
-        path = animate_run(find_run(run, variant), field, out, fps=fps, frames=frames, limits=limits)
-    except (FileNotFoundError, ValueError) as e:
-        fail(str(e))
-    typer.echo(str(path))
-
-
 if __name__ == "__main__":
     app()

@@ -15,8 +15,8 @@ A placeholder in the template is ``{{ [FUNC] NAME:PATH [FMT] [sep=SEP] }}``:
            index a list; ``*`` (or ``[*]``) takes every entry of a dict or list, and
            ``[?key=value]`` the entries whose ``key`` prints as ``value``: the value then
            becomes a list
-    FUNC   ``min``, ``max``, ``len``, or ``range`` (``lo-hi`` of a list: one number when
-           both ends format the same)
+    FUNC   ``min``, ``max``, ``range`` (``lo-hi``: one number when both ends format the
+           same) over every number in the value (lists, and dicts' values), or ``len``
     FMT    a Python format spec applied to each number (``.3f``, ``.3g``, ``,``, ``.1%``);
            default ``g``
     SEP    joins a list's formatted entries (default ``", "``)
@@ -132,7 +132,12 @@ def _fmt(v, spec: str, where: str) -> str:
 
 
 def _numbers(vals):
-    return [v for v in _flat(vals) if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    """Every number in a value, through lists and the values of dicts."""
+    if isinstance(vals, dict):
+        return [x for e in vals.values() for x in _numbers(e)]
+    if isinstance(vals, list):
+        return [x for e in vals for x in _numbers(e)]
+    return [vals] if isinstance(vals, (int, float)) and not isinstance(vals, bool) else []
 
 
 def placeholder_value(body: str, data: dict, where: str = "placeholder"):

@@ -43,6 +43,7 @@ def test_functions_over_wildcards():
     assert value("max plate_hole:variants.*.profile_rms_error_fem .3f") == ("0.119", None)
     assert value("min plate_hole:variants.*.profile_rms_error_fem .2f") == ("0.04", None)
     assert value("len linear_momentum:runs") == ("3", None)
+    assert value("max plate_hole:variants .0f") == ("6084", None)  # every number under a dict
     assert value("range linear_momentum:runs.*.restitution .2f") == ("0.27-0.92", None)
     # both ends the same once formatted: one number
     assert value("range plate_hole:variants.*.particles ,") == ("6,084", None)

@@ -4,7 +4,10 @@ instability and interrupt handling. Plain Python around the generated kernels
 from __future__ import annotations
 
 import math
+import os
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -79,6 +82,18 @@ class State:
 # step counts only, so a run stays reproducible. Measured in benchmarks/README.md.
 AUTO_SKIN = {"start": 0.15, "grow": 1.5, "max": 1.0, "min_steps": 12}
 
+# A step that moves some particle further than this fraction of h ends the run as unstable:
+# the CFL step moves a particle at most cfl h (its speed is below the signal speed), so only
+# a fixed dt far too large, or a particle accelerated beyond any physical speed, gets there.
+MAX_STEP_MOVE = 0.5
+# A particle whose count of neighbours (within 2h) in other bodies it interacts with has grown
+# since t = 0 by more than this fraction of an interior particle's full count has passed into
+# another body: pressed flat against a face, a particle has at most about half a full count
+# of the other body's particles within 2h (13 of 24 in 2D at h = 1.5 dx, 0.3 dx from the face).
+CROSSING_FRACTION = 0.75
+# the State arrays a checkpoint stores (its ``extra`` arrays too)
+_STATE_FIELDS = ("x", "v", "rho", "S", "P", "L", "drho", "xs", "sig", "sr2", "acc")
+
 
 class Simulation:
     """A scene plus its state; ``run`` integrates it and stores the result."""
@@ -110,6 +125,8 @@ class Simulation:
         # (contact)
         self.moving_lists = (not self.scene.stack.total
                              or any(type(t).rebuild is not Term.rebuild for t in self.scene.stack.terms))
+        self._col_dt, self._col_vmax = self.diag_cols.index("dt"), self.diag_cols.index("max_speed")
+        self._cross = self._crossing_setup()  # the check that no particle passes into another body
 
     # ------------------------------------------------------------ pieces
     def rebuild(self, adapt: bool = True):
@@ -187,13 +204,17 @@ class Simulation:
         vlimit = 10.0 * float(sc.cs.max()) + 10.0 * (c.max_initial_speed() + 1e-30)
         dt_fixed = c.time.dt or 0.0
         half = 0.5 * self.skin if self.skin > 0 and self.moving_lists else -1.0
-        extra = [st.extra[a] for a in sc.stack.arrays]
-        out = self.mod.advance(
-            nsteps, self.t, t_stop, dt_fixed, c.time.cfl, sc.h, sc.wfac, vlimit, half, self.prm,
-            st.x, st.v, sc.m, st.rho, sc.rho0, st.S, sc.K, sc.G, sc.cs, st.P, sc.vmask, sc.vpres, sc.cond,
-            len(sc.cond_names), *self.lists(), self.pw, self.F, self.xref, st.L, st.drho, st.xs, st.sig, st.sr2,
-            st.acc, self.Q, diag, self.amax, *extra,
+        nstart, nidx, nmid, nmir = self.lists()
+        # by name: Stack.advance_call puts them in the order of stack.ADVANCE_ARGS
+        values = dict(
+            nsteps=nsteps, t=self.t, t_stop=t_stop, dt_fixed=dt_fixed, cfl=c.time.cfl, h=sc.h, wfac=sc.wfac,
+            vlimit=vlimit, half_skin=half, prm=self.prm,
+            x=st.x, v=st.v, m=sc.m, rho=st.rho, rho0=sc.rho0, S=st.S, K=sc.K, G=sc.G, cs=sc.cs, P=st.P,
+            vmask=sc.vmask, vpres=sc.vpres, cond=sc.cond, ncond=len(sc.cond_names),
+            nstart=nstart, nidx=nidx, nmid=nmid, nmir=nmir, pw=self.pw, F=self.F, xref=self.xref,
+            L=st.L, drho=st.drho, xs=st.xs, sig=st.sig, sr2=st.sr2, acc=st.acc, Q=self.Q, diag=diag, amax=self.amax,
         )
+        out = self.mod.advance(*sc.stack.advance_call(values, st.extra))
         self._since_build += out[0]
         return out
 
@@ -233,7 +254,16 @@ class Simulation:
 
     # ------------------------------------------------------------ the loop
     def run(self, out_dir: Path | None = None, progress: Callable[[float], None] | None = None,
-            extra_attrs: dict | None = None) -> RunResult:
+            extra_attrs: dict | None = None, resume: bool = False) -> RunResult:
+        """Integrate to the end and store the run in ``out_dir/run.nc``.
+
+        A finished run already there (complete or unstable, readable) is replaced only
+        when this run completes: until then this run is written beside it, as
+        ``run.rerun.nc``. ``resume``: continue from the checkpoint of an interrupted
+        run of the same spec and engine in ``out_dir``, if there is one; the result is
+        the same, bit for bit, as a run that was never interrupted. SIGINT and SIGTERM
+        stop the run after the current call of the generated step and store it as
+        ``interrupted``, with its checkpoint."""
         c, sc = self.case, self.scene
         frames = {"time": [], "step": [], "position": [], "velocity": [], "stress": [], "density": [], "stress_zz": []}
 
@@ -248,6 +278,11 @@ class Simulation:
                 else:
                     frames[k].append(v)
 
+        path = final = None
+        if out_dir is not None:
+            store.check_writable(out_dir)
+            final = Path(out_dir) / "run.nc"
+            path = _work_path(final)
         by_steps = c.time.steps is not None
         nf = c.output.frames
         if by_steps:
@@ -256,10 +291,20 @@ class Simulation:
             marks = [k * c.time.t_end / nf for k in range(1, nf + 1)]
         total = c.time.steps if by_steps else c.time.t_end
         diag_rows: list[np.ndarray] = []
-        self.rebuild()
-        keep()
+        wall_before = 0.0
+        ck = self._checkpoint_of(path) if resume and path is not None else None
+        before = {}
+        if ck is not None:
+            wall_before, before = self._restore(ck, path, frames)
+            diag_rows.append(ck["diag"])
+            if progress:
+                progress((self.step if by_steps else self.t) / total)
+        else:
+            self.rebuild()
+            keep()
+            self._check_crossing()
+        first_mark = len(frames["time"]) - 1
         status, message = "complete", ""
-        path = out_dir / "run.nc" if out_dir else None
         attrs = {
             "case": c.name, "variant": c.variant or "", "spec": spec_toml(c), "spec_hash": spec_hash(c),
             "particles": sc.n, "body_names": list(sc.body_names), "condition_names": list(sc.cond_names),
@@ -267,66 +312,219 @@ class Simulation:
             "engine_version": _engine_version(), "engine_revision": _engine_revision(),
         }
         attrs.update(extra_attrs or {})
-        t0 = time.perf_counter()
+        if ck is not None:  # the steps at which this run was resumed, in order
+            attrs["resumed_at_steps"] = f"{before.get('resumed_at_steps', '')} {self.step}".strip()
+        t0 = time.perf_counter() - wall_before
         compile_s = 0.0
-        last_ckpt = t0
+        first_call = True
+        last_ckpt = time.perf_counter()
         chunk = np.zeros((1, len(self.diag_cols)))
+        stop = _Stop()
+        resumable = False
         try:
-            for mark in marks:
-                while True:
-                    if by_steps:
-                        todo, t_stop = mark - self.step, math.inf
-                    else:
-                        todo, t_stop = 1 << 40, mark
-                    if todo <= 0 or self.t >= t_stop:
-                        break
-                    rows = min(todo, 100_000)
-                    if chunk.shape[0] < rows:
-                        chunk = np.zeros((rows, len(self.diag_cols)))
-                    tc = time.perf_counter()
-                    done, self.t, code, self.amax = self.advance(rows, t_stop, chunk)
-                    if self.step == 0 and compile_s == 0.0:
-                        compile_s = time.perf_counter() - tc
-                    diag_rows.append(chunk[:done].copy())
-                    self.step += done
-                    if code == STATUS_REBUILD:
-                        self.rebuild()
-                    elif code == STATUS_UNSTABLE:
-                        raise _Unstable(self.step)
-                    if not by_steps and done == 0 and code == STATUS_OK:
-                        break
-                    if progress:
-                        progress((self.step if by_steps else self.t) / total)
-                keep()
-                if path and time.perf_counter() - last_ckpt > c.output.checkpoint_seconds:
-                    self._store(path, frames, diag_rows, attrs, "interrupted", t0, compile_s, "checkpoint")
-                    last_ckpt = time.perf_counter()
+            with stop:
+                for mark in marks[first_mark:]:
+                    while True:
+                        if by_steps:
+                            todo, t_stop = mark - self.step, math.inf
+                        else:
+                            todo, t_stop = 1 << 40, mark
+                        if todo <= 0 or self.t >= t_stop:
+                            break
+                        rows = min(todo, 100_000)
+                        if chunk.shape[0] < rows:
+                            chunk = np.zeros((rows, len(self.diag_cols)))
+                        tc = time.perf_counter()
+                        done, t_new, code, amax = self.advance(rows, t_stop, chunk)
+                        if first_call:
+                            compile_s, first_call = time.perf_counter() - tc, False
+                        self.t, self.amax = t_new, amax
+                        diag_rows.append(chunk[:done].copy())
+                        self.step += done
+                        self._check_step_moves(chunk[:done])
+                        if code == STATUS_REBUILD:
+                            self.rebuild()
+                            self._check_crossing()
+                        elif code == STATUS_UNSTABLE:
+                            raise _Unstable(self.step)
+                        if stop.signal:
+                            raise _Stopped()
+                        if not by_steps and done == 0 and code == STATUS_OK:
+                            break
+                        if progress:
+                            progress((self.step if by_steps else self.t) / total)
+                    keep()
+                    if path and time.perf_counter() - last_ckpt > c.output.checkpoint_seconds:
+                        self._store(path, frames, diag_rows, attrs, "interrupted", t0, compile_s, "checkpoint",
+                                    checkpoint=True)
+                        last_ckpt = time.perf_counter()
         except _Unstable as e:
             status = "unstable"
-            message = (f"unstable at step {e.step} (t = {self.t:.6g}): {self._why_unstable()}; "
+            message = (f"unstable at step {e.step} (t = {self.t:.6g}): {e.cause or self._why_unstable()}; "
                        f"frames up to the last good one are kept")
-        except KeyboardInterrupt:
+        except _Stopped:
+            status, resumable = "interrupted", True
+            message = (f"interrupted ({stop.name}) at step {self.step} (t = {self.t:.6g}); "
+                       f"continue with `sphbench run {c.name}"
+                       f"{'' if not c.variant else ' --variant ' + c.variant} --resume`")
+        except KeyboardInterrupt:  # outside the loop's own handling: stored, but not resumable
             status, message = "interrupted", f"interrupted at step {self.step} (t = {self.t:.6g})"
         wall = time.perf_counter() - t0
-        ds = self._store(path, frames, diag_rows, attrs, status, t0, compile_s, message)
+        ds = self._store(path, frames, diag_rows, attrs, status, t0, compile_s, message, checkpoint=resumable)
+        if path is not None and path != final:
+            if status == "complete":
+                os.replace(path, final)
+                path = final
+            elif message:
+                message += f"; the finished run in {final} is kept, this one is {path}"
         return RunResult(status, self.step, self.t, wall - compile_s, compile_s, sc.n, path, message,
                          self.rebuilds, self.pairs, ds)
 
-    def _store(self, path, frames, diag_rows, attrs, status, t0, compile_s, message):
+    # ------------------------------------------------------------ checks in the loop
+    def _check_step_moves(self, rows: np.ndarray) -> None:
+        """Unstable when some particle moved more than MAX_STEP_MOVE h in one step
+        (largest speed after the step times its dt, from the step's diagnostics)."""
+        if rows.shape[0] == 0:
+            return
+        move = rows[:, self._col_vmax] * rows[:, self._col_dt]
+        bad = np.flatnonzero(~(move <= MAX_STEP_MOVE * self.scene.h))
+        if bad.size:
+            k = int(bad[0])
+            step = self.step - rows.shape[0] + k + 1
+            raise _Unstable(step, f"a particle moved {move[k] / self.scene.h:.3g} h in one step (dt = "
+                                  f"{rows[k, self._col_dt]:.4g}, speed {rows[k, self._col_vmax]:.4g}; the limit is "
+                                  f"{MAX_STEP_MOVE} h)")
+
+    def _check_crossing(self) -> None:
+        """Unstable when a particle has gone into another body it interacts with (by
+        kernel or contact): more of its neighbours within 2h belong to other bodies
+        than at t = 0 by CROSSING_FRACTION of an interior particle's full count. A
+        body pressed against another keeps at most about half that; bodies bonded at
+        t = 0 keep their initial counts."""
+        if self._cross is None:
+            return
+        mask, count0, limit = self._cross
+        start, idx = neighbours.build(self.state.x, self.scene.body, mask, 2.0 * self.scene.h)
+        gain = np.diff(start) - count0
+        i = int(np.argmax(gain))
+        if gain[i] > limit:
+            sc = self.scene
+            js = idx[start[i]:start[i + 1]]
+            other = np.bincount(sc.body[js], minlength=len(sc.body_names))
+            other[sc.body[i]] = 0
+            pos = ", ".join(f"{v:.4g}" for v in self.state.x[i])
+            raise _Unstable(self.step, f"particle {i} of body {sc.body_names[sc.body[i]]!r} passed into body "
+                                       f"{sc.body_names[int(np.argmax(other))]!r} at x = ({pos}): "
+                                       f"{int(np.diff(start)[i])} of its neighbours within 2h are of other bodies, "
+                                       f"{int(count0[i])} at t = 0")
+
+    def _crossing_setup(self):
+        """(mask of body pairs that interact, other-body counts at t = 0, limit), or None
+        for a scene whose bodies do not meet (one body, or a total-form scene whose
+        lists never follow the motion)."""
+        sc = self.scene
+        nb = len(sc.body_names)
+        if nb < 2 or not self.moving_lists:
+            return None
+        mask = np.array(sc.kernel_mask, bool).copy()
+        for t in sc.stack.terms:
+            cm = getattr(t, "cmask", None)
+            if cm is not None:
+                mask |= np.asarray(cm, bool)
+        np.fill_diagonal(mask, False)
+        if not mask.any():
+            return None
+        from .physics.contact import full_count
+
+        start, _ = neighbours.build(sc.x, sc.body, mask, 2.0 * sc.h)
+        return mask, np.diff(start), CROSSING_FRACTION * full_count(sc.dim, self.case.kernel.h_over_dx)
+
+    # ------------------------------------------------------------ checkpoints
+    def _checkpoint_state(self, diag_rows) -> dict:
+        """Everything a resumed run needs to continue bit for bit: every array of the
+        state (the terms' included, with their own lists), the neighbour lists with the
+        positions they were built on and the skin state, the dt controller's last
+        acceleration, the counters, and all diagnostic rows so far."""
+        st = self.state
+        ck = {f"state_{k}": getattr(st, k) for k in _STATE_FIELDS}
+        for k, v in st.extra.items():
+            ck[f"extra_{k}"] = v
+        start, idx = self.nlist
+        ck.update(nlist_start=start, nlist_idx=idx, pw=self.pw, F=self.F, xref=self.xref,
+                  diag=np.concatenate(diag_rows) if diag_rows else np.zeros((0, len(self.diag_cols))))
+        if self.nsplit is not None:
+            ck.update(nsplit_mid=self.nsplit[0], nsplit_mir=self.nsplit[1])
+        ck.update(t=float(self.t), step=int(self.step), amax=float(self.amax), skin=float(self.skin),
+                  since_build=int(self._since_build), rebuilds=int(self.rebuilds))
+        return ck
+
+    def _checkpoint_of(self, path: Path) -> dict | None:
+        """The checkpoint in ``path`` when it is an interrupted run of this spec made by
+        this engine, else None (with a line saying why, when there is a file)."""
+        if not path.exists():
+            print(f"{self.case.name}: no interrupted run to resume in {path.parent}: running from the start",
+                  file=sys.stderr)
+            return None
+        why = store.readable(path)
+        a = {} if why else store.run_attrs(path)
+        if why is None and a.get("status") != "interrupted":
+            why = f"{path}: status {a.get('status')!r}, not interrupted"
+        elif why is None and (a.get("spec_hash") != spec_hash(self.case)
+                              or str(a.get("engine_version")) != _engine_version()):
+            why = f"{path}: made with another spec or engine"
+        ck = None
+        if why is None:
+            ck = store.read_checkpoint(path)
+            if ck is None:
+                why = f"{path}: holds no checkpoint"
+        if why:
+            print(f"{self.case.name}: cannot resume ({why}): running from the start", file=sys.stderr)
+            return None
+        return ck
+
+    def _restore(self, ck: dict, path: Path, frames: dict) -> tuple[float, dict]:
+        """Put the checkpoint's state in place and the stored frames into ``frames``;
+        returns the wall seconds the run had taken before and its stored attributes."""
+        st = self.state
+        for k in _STATE_FIELDS:
+            setattr(st, k, ck[f"state_{k}"])
+        for k in list(st.extra):
+            st.extra[k] = ck[f"extra_{k}"]
+        self.nlist = (ck["nlist_start"], ck["nlist_idx"])
+        self.nsplit = (ck["nsplit_mid"], ck["nsplit_mir"]) if "nsplit_mid" in ck else None
+        self.pw, self.F, self.xref = ck["pw"], ck["F"], ck["xref"]
+        self._work["pw"], self._work["F"] = self.pw, self.F
+        self.t, self.step, self.amax, self.skin = ck["t"], int(ck["step"]), ck["amax"], ck["skin"]
+        self._since_build, self.rebuilds = int(ck["since_build"]), int(ck["rebuilds"])
+        ds = store.read(path)
+        frames["time"] = [float(v) for v in ds.time.values]
+        frames["step"] = [int(v) for v in ds.frame_step.values]
+        for k in ("position", "velocity", "stress", "density") + (("stress_zz",) if self.scene.dim == 2 else ()):
+            frames[k] = list(ds[k].values)
+        stored = [a for t in self.scene.stack.terms for a in t.stored]
+        if stored:
+            frames["extra"] = {a: list(ds[a].values) for a in stored}
+        return float(ds.attrs.get("wall_seconds", 0.0)) + float(ds.attrs.get("compile_seconds", 0.0)), ds.attrs
+
+    def _store(self, path, frames, diag_rows, attrs, status, t0, compile_s, message, checkpoint=False):
         diag = np.concatenate(diag_rows) if diag_rows else np.zeros((0, len(self.diag_cols)))
+        dts = diag[:, self._col_dt]
         every = self.case.output.diagnostics_every
+        full = diag
         if every > 1:
             diag = diag[every - 1 :: every]
         a = dict(attrs)
         a.update(status=status, steps=self.step, wall_seconds=time.perf_counter() - t0 - compile_s,
                  compile_seconds=compile_s, message=message, rebuilds=self.rebuilds,
                  verlet_skin=self.skin / self.case.spacing)  # in spacings, at the end (kernel.skin = 'auto' grows it)
+        if dts.size:  # the time steps actually taken (a fixed dt is shortened to land on frame times)
+            a.update(dt_min=float(dts.min()), dt_max=float(dts.max()))
         fr = {k: v for k, v in frames.items() if not (k == "stress_zz" and self.scene.dim != 2)}
         static = {"dim": self.scene.dim, "mass": self.scene.m, "body": self.scene.body}
         ds = store.make_dataset(fr, diag, self.diag_cols, static, a)
         if path is not None:
-            store.write(ds, path)
-            (path.parent / "spec.toml").write_text(attrs["spec"])
+            store.write(ds, path, self._checkpoint_state([full]) if checkpoint else None)
+            store.write_text(attrs["spec"], path.parent / "spec.toml")
         return ds
 
 
@@ -349,5 +547,48 @@ def _threads() -> int:
 
 
 class _Unstable(Exception):
-    def __init__(self, step):
+    def __init__(self, step, cause: str = ""):
         self.step = step
+        self.cause = cause
+
+
+class _Stopped(Exception):
+    """A stop asked for by SIGINT or SIGTERM, acted on between calls of the step."""
+
+
+class _Stop:
+    """While entered (in the main thread), SIGINT and SIGTERM only record the signal;
+    the loop stops at the next return from the generated step, where the state is
+    whole, and stores the run with its checkpoint."""
+
+    def __init__(self):
+        self.signal = None
+        self._old = {}
+
+    @property
+    def name(self) -> str:
+        return signal.Signals(self.signal).name if self.signal else ""
+
+    def _handle(self, signum, frame):
+        self.signal = signum
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        return False
+
+
+def _work_path(final: Path) -> Path:
+    """Where a run to be stored as ``final`` is written while it runs: ``final`` itself,
+    unless it holds a finished run (complete or unstable, readable), which is then
+    kept until this one completes (``run.rerun.nc`` beside it)."""
+    if final.exists() and store.readable(final) is None \
+            and store.run_attrs(final).get("status") in ("complete", "unstable"):
+        return final.with_name("run.rerun.nc")
+    return final

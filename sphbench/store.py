@@ -129,14 +129,152 @@ def describe(ds: xr.Dataset) -> xr.Dataset:
     return ds
 
 
-def write(ds: xr.Dataset, path: Path) -> None:
+class StoreError(OSError):
+    """A results file or folder that cannot be used; the message is one line naming it."""
+
+
+def write(ds: xr.Dataset, path: Path, checkpoint: dict | None = None) -> None:
+    """Write ``ds`` to ``path`` atomically: into ``<name>.tmp<pid>`` beside it, flushed
+    to disk, then renamed over ``path``. A kill at any moment leaves either the old
+    file or the new one, never a partial file under the final name; the temporary
+    files of killed writers are removed by the next write (:func:`clean_stale`).
+    ``checkpoint``: arrays and scalars of the whole simulation state, stored in the
+    same file (group ``checkpoint``, :func:`read_checkpoint`), so frames and state
+    always belong to the same step."""
     path.parent.mkdir(parents=True, exist_ok=True)
+    clean_stale(path.parent)
     tmp = path.with_name(path.name + f".tmp{os.getpid()}")
     ds = ds.copy()
     # lists (body and condition names) are stored as JSON text attributes
     ds.attrs = {k: (json.dumps(list(v)) if isinstance(v, (list, tuple)) else v) for k, v in ds.attrs.items()}
-    ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=True)
+    try:
+        ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=True)
+        if checkpoint is not None:
+            _write_checkpoint(tmp, checkpoint)
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_text(text: str, path: Path) -> None:
+    """Write a small text file atomically (temporary file, then rename)."""
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    tmp.write_text(text)
     os.replace(tmp, path)
+
+
+def clean_stale(folder: Path) -> list[Path]:
+    """Remove the temporary files (``*.tmp<pid>``) of writers that no longer run:
+    what a kill during a write leaves behind. Returns the removed paths."""
+    out = []
+    for p in Path(folder).glob("*.tmp*"):
+        pid = p.name.rsplit(".tmp", 1)[-1]
+        if not pid.isdigit() or _alive(int(pid)):
+            continue
+        try:
+            p.unlink()
+            out.append(p)
+        except OSError:
+            pass
+    return out
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
+def check_writable(folder: Path) -> None:
+    """Raise StoreError (one line naming the folder) unless files can be created in
+    ``folder`` (made if missing): checked before a run starts, so that a result is
+    never computed only to be lost."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / f".write-probe.tmp{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as e:
+        raise StoreError(f"results folder {folder} is not writable ({e.strerror or type(e).__name__}); "
+                         "set SPHBENCH_RESULTS to a writable folder") from None
+
+
+REQUIRED = ("position", "velocity", "stress", "density", "frame_step", "mass", "body")
+
+
+def readable(path: Path) -> str | None:
+    """None when ``path`` is a whole, readable run file; else the reason, one line.
+
+    Opens the file (a truncated HDF5 file fails here: its end-of-file address lies
+    beyond the file), checks the attributes every run has, the run variables and the
+    consistency of their sizes, and reads the last frame, so a file cut short or
+    overwritten with garbage is found. Cached on (path, modification time, size)."""
+    try:
+        st = Path(path).stat()
+    except OSError as e:
+        return f"{path}: {e.strerror or type(e).__name__}"
+    return _readable(str(path), st.st_mtime_ns, st.st_size)
+
+
+@functools.lru_cache(maxsize=4096)
+def _readable(path: str, mtime_ns: int, size: int) -> str | None:
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            for a in ("status", "spec", "steps"):
+                if a not in f.attrs:
+                    return f"{path}: not a run file (no {a!r} attribute)"
+            for v in REQUIRED:
+                if v not in f:
+                    return f"{path}: not a run file (no {v!r} variable)"
+            nt = f["frame_step"].shape[0]
+            if nt == 0 or f["position"].shape[0] != nt or f["density"].shape[0] != nt:
+                return f"{path}: frames of inconsistent length"
+            f["frame_step"][()]
+            f["position"][nt - 1]
+            f["density"][nt - 1]
+            f["mass"][()]
+    except Exception as e:  # noqa: BLE001 - any failure to read means the file cannot be used
+        return f"{path}: cannot be read ({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})"
+    return None
+
+
+def _write_checkpoint(path: Path, ck: dict) -> None:
+    import h5py
+
+    with h5py.File(path, "a") as f:
+        g = f.create_group("checkpoint")
+        for k, v in ck.items():
+            if isinstance(v, np.ndarray):
+                g.create_dataset(k, data=v)
+            else:
+                g.attrs[k] = v
+
+
+def read_checkpoint(path: Path) -> dict | None:
+    """The simulation state stored with a run by :func:`write` (arrays and scalars),
+    or None when the file has none."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        if "checkpoint" not in f:
+            return None
+        g = f["checkpoint"]
+        out = {k: g[k][()] for k in g}
+        for k, v in g.attrs.items():
+            out[k] = v.item() if isinstance(v, np.generic) else v
+        return out
 
 
 def read(path: Path) -> xr.Dataset:

@@ -93,9 +93,13 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
         spec: Optional[Path] = typer.Option(None, "--spec", help="run this TOML file instead of a catalogue case"),
         force: bool = typer.Option(False, "--force", help="run again even if a complete run with this spec exists"),
         threads: Optional[int] = typer.Option(None, "--threads", help="numba threads (default: all cores)"),
-        quiet: bool = typer.Option(False, "--quiet", help="no progress bar")):
+        quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
+        resume: bool = typer.Option(False, "--resume", help="continue an interrupted run (Ctrl-C, SIGTERM or a "
+                                    "kill after a checkpoint) from its last checkpoint; the result equals an "
+                                    "uninterrupted run bit for bit")):
     """Run every variant of a case (or one); each is stored as results/<case>/<run-id>/run.nc."""
     from .runner import set_threads
+    from .store import StoreError
 
     cases = _cases(case, variant, set_, spec)
     set_threads(threads)
@@ -109,7 +113,10 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
         except ValueError as e:
             fail(str(e))
         typer.echo(f"{label}: {n} particles", err=True)
-        out = _run_with_progress(c, label, force, quiet)
+        try:
+            out = _run_with_progress(c, label, force, quiet, resume)
+        except StoreError as e:
+            fail(str(e))
         if out.reused:
             typer.echo(f"{label}: complete run with the same spec exists: {out.path} (use --force to rerun)")
             continue
@@ -119,12 +126,14 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
                    f"{res.particle_steps_per_second:.3g} particle-steps/s -> {res.path}")
         if res.message:
             typer.echo(f"{label}: {res.message}", err=True)
+        if res.status == "interrupted":  # stopped by a signal: the remaining variants are not run
+            raise typer.Exit(1)
         if res.status != "complete":
             rc = 1
     raise typer.Exit(rc)
 
 
-def _run_with_progress(c, label, force, quiet):
+def _run_with_progress(c, label, force, quiet, resume=False):
     from .runner import run_case
 
     if quiet or not sys.stderr.isatty():
@@ -135,13 +144,13 @@ def _run_with_progress(c, label, force, quiet):
                 last[0], last[1] = time.time(), int(frac * 10)
                 print(f"{label}: {100 * frac:.0f}%", file=sys.stderr, flush=True)
 
-        return run_case(c, force=force, progress=None if quiet else prog)
+        return run_case(c, force=force, progress=None if quiet else prog, resume=resume)
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     with Progress(TextColumn(label), BarColumn(), TextColumn("{task.percentage:>3.0f}%"), TimeElapsedColumn(),
                   TimeRemainingColumn(), transient=True) as bar:
         task = bar.add_task(label, total=1.0)
-        return run_case(c, force=force, progress=lambda f: bar.update(task, completed=f))
+        return run_case(c, force=force, progress=lambda f: bar.update(task, completed=f), resume=resume)
 
 
 @app.command()

@@ -413,10 +413,11 @@ class Simulation:
             other = np.bincount(sc.body[js], minlength=len(sc.body_names))
             other[sc.body[i]] = 0
             pos = ", ".join(f"{v:.4g}" for v in self.state.x[i])
-            raise _Unstable(self.step, f"particle {i} of body {sc.body_names[sc.body[i]]!r} passed into body "
-                                       f"{sc.body_names[int(np.argmax(other))]!r} at x = ({pos}): "
-                                       f"{int(np.diff(start)[i])} of its neighbours within 2h are of other bodies, "
-                                       f"{int(count0[i])} at t = 0")
+            raise _Unstable(self.step, f"bodies {sc.body_names[sc.body[i]]!r} and "
+                                       f"{sc.body_names[int(np.argmax(other))]!r} pass through each other: particle "
+                                       f"{i} of {sc.body_names[sc.body[i]]!r} at x = ({pos}) has "
+                                       f"{int(np.diff(start)[i])} neighbours within 2h in other bodies "
+                                       f"({int(count0[i])} at t = 0)")
 
     def _crossing_setup(self):
         """(mask of body pairs that interact, other-body counts at t = 0, limit), or None

@@ -45,16 +45,17 @@ class Outcome:
 
 
 def run_case(case: Case, force: bool = False, progress: Callable[[float], None] | None = None,
-             save: bool = True, extra_attrs: dict | None = None) -> Outcome:
+             save: bool = True, extra_attrs: dict | None = None, resume: bool = False) -> Outcome:
     """Run one resolved case, or (unless ``force``) reuse a stored run that counts
-    for it (runs.reusable: never one of an older engine)."""
+    for it (runs.reusable: never one of an older engine). ``resume``: continue the
+    interrupted run of this spec from its checkpoint, if it has one (Simulation.run)."""
     if save and not force:
         p = existing(case)
         if p is not None:
             return Outcome(p, True)
     sim = Simulation(case)
     out = store.run_dir(case.name, run_id(case)) if save else None
-    res = sim.run(out, progress=progress, extra_attrs=extra_attrs)
+    res = sim.run(out, progress=progress, extra_attrs=extra_attrs, resume=resume)
     return Outcome(res.path, False, res)
 
 

@@ -103,6 +103,12 @@ def attrs_of(path: Path) -> dict | None:
     """The attributes of a stored run, or None (with one warning line naming it)
     when the file cannot be read."""
     try:
+        why = store.readable(path)  # a truncated or corrupt file, found before its attributes are trusted
+        if why is not None:
+            if not Path(path).exists():
+                return None
+            _warn_once(("attrs", str(path)), f"{why}; skipped")
+            return None
         return store.run_attrs(path)
     except FileNotFoundError:
         return None

@@ -292,6 +292,8 @@ def runs(case: str, variant: str | None = "*", status: str | None = "complete") 
     out = []
     for p in sorted(root.glob("*/run.nc"), key=lambda p: p.stat().st_mtime):
         if variant != "*" or status is not None:
+            if readable(p) is not None:  # a truncated or corrupt file has no variant or status
+                continue
             a = run_attrs(p)
             v = a.get("variant", "") or None
             st = a.get("status")

@@ -16,6 +16,7 @@ import copy
 import hashlib
 import json
 import math
+import os
 import tomllib
 from pathlib import Path
 
@@ -24,7 +25,41 @@ from pydantic import ValidationError
 from .spec import Case
 
 ROOT = Path(__file__).resolve().parent.parent
-CATALOGUE = ROOT / "catalogue"
+ENV_CATALOGUE = "SPHBENCH_CATALOGUE"
+
+
+def builtin_catalogue() -> Path:
+    """The catalogue that ships with sphbench: the package data ``sphbench._catalogue``
+    (the top-level ``catalogue/`` folder of the source tree, mapped into the package by
+    pyproject.toml, in editable and non-editable installs alike), or, from a checkout
+    whose install predates that mapping, the source tree's ``catalogue/``."""
+    import importlib.util
+
+    try:
+        spec = importlib.util.find_spec("sphbench._catalogue")
+    except ImportError:
+        spec = None
+    for loc in (spec.submodule_search_locations or []) if spec is not None else []:
+        if any(Path(loc).glob("*.toml")):
+            return Path(loc).resolve()
+    return ROOT / "catalogue"
+
+
+CATALOGUE = builtin_catalogue()
+
+
+def user_catalogues() -> list[Path]:
+    """Folders of the user's own cases, searched before the built-in catalogue: those of
+    ``$SPHBENCH_CATALOGUE`` (separated by ``os.pathsep``; ``sphbench --catalogue DIR``
+    sets it). Each holds ``*.toml`` cases and optionally ``sweeps/*.toml``."""
+    return [Path(d).expanduser().resolve() for d in os.environ.get(ENV_CATALOGUE, "").split(os.pathsep) if d]
+
+
+def check_user_catalogues() -> None:
+    """SpecError naming ``$SPHBENCH_CATALOGUE`` when one of its folders does not exist."""
+    for d in user_catalogues():
+        if not d.is_dir():
+            raise SpecError(f"{ENV_CATALOGUE}: {d} is not a folder")
 
 
 class SpecError(ValueError):
@@ -32,13 +67,21 @@ class SpecError(ValueError):
 
 
 def case_paths() -> dict[str, Path]:
-    return {p.stem: p for p in sorted(CATALOGUE.glob("*.toml"))}
+    """Case files by name: the user catalogues' (first wins), then the built-in ones."""
+    out = {p.stem: p for p in CATALOGUE.glob("*.toml")}
+    for d in reversed(user_catalogues()):
+        out.update({p.stem: p for p in d.glob("*.toml")})
+    return dict(sorted(out.items()))
 
 
 def find_case(name_or_path: str) -> Path:
     p = Path(name_or_path)
-    if p.suffix == ".toml" and p.exists():
-        return p
+    if p.suffix == ".toml" or p.parent != Path("."):  # a path, not a catalogue name
+        if p.is_dir():
+            raise SpecError(f"{name_or_path}: is a folder, not a case file")
+        if p.exists():
+            return p
+        raise SpecError(f"{name_or_path}: no such file")
     paths = case_paths()
     if name_or_path in paths:
         return paths[name_or_path]
@@ -48,9 +91,31 @@ def find_case(name_or_path: str) -> Path:
 def read_toml(path: Path) -> dict:
     try:
         with open(path, "rb") as f:
-            return tomllib.load(f)
+            data = f.read()
+    except IsADirectoryError:
+        raise SpecError(f"{path}: is a folder, not a case file") from None
+    except OSError as e:
+        raise SpecError(f"{path}: cannot read: {e.strerror or e}") from None
+    return parse_toml(data, str(path))
+
+
+def parse_toml(data: bytes, source: str) -> dict:
+    """TOML bytes -> dict; a file that is not UTF-8 text or not TOML is a SpecError naming it."""
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise SpecError(f"{source}: not a UTF-8 text file (byte 0x{data[e.start]:02x} at offset {e.start}); "
+                        f"a case file is UTF-8 TOML") from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise SpecError(f"{path}: TOML syntax error: {e}") from None
+        raise SpecError(f"{source}: TOML syntax error: {_one_line(str(e))}") from None
+    except RecursionError:
+        raise SpecError(f"{source}: TOML syntax error: nested too deeply") from None
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split("\n")).replace("\r", " ")
 
 
 def merge(base, over, where=""):
@@ -63,7 +128,7 @@ def merge(base, over, where=""):
             out[k] = None  # a term switched off (None, not absent: absent means the default)
         elif isinstance(v, dict) and isinstance(cur, dict):
             out[k] = merge(cur, v, here + ".")
-        elif isinstance(v, dict) and isinstance(cur, list) and all(k2.isdigit() for k2 in v):
+        elif isinstance(v, dict) and isinstance(cur, list) and all(k2.isascii() and k2.isdigit() for k2 in v):
             lst = list(cur)
             for k2, sub in v.items():
                 i = int(k2)
@@ -71,12 +136,15 @@ def merge(base, over, where=""):
                     raise SpecError(f"{here}.{k2}: index out of range (have {len(lst)})")
                 lst[i] = merge(lst[i], sub, f"{here}.{k2}.") if isinstance(sub, dict) and isinstance(lst[i], dict) else sub
             out[k] = lst
-        elif isinstance(v, dict) and isinstance(cur, list) and all(isinstance(e, dict) and "name" in e for e in cur):
+        elif isinstance(v, dict) and isinstance(cur, list) and all(isinstance(e, dict) and isinstance(e.get("name"), str)
+                                                                    for e in cur):
             items = {e["name"]: i for i, e in enumerate(cur)}
             lst = list(cur)
             for nm, sub in v.items():
                 if nm not in items:
                     raise SpecError(f"{here}.{nm}: no entry named {nm!r} (have: {', '.join(items)})")
+                if not isinstance(sub, dict):
+                    raise SpecError(f"{here}.{nm}: expected a table of keys to override, not {sub!r}")
                 lst[items[nm]] = merge(lst[items[nm]], sub, f"{here}.{nm}.")
             out[k] = lst
         else:
@@ -93,72 +161,122 @@ def parse_set(items: list[str]) -> dict:
             raise SpecError(f"--set {item!r}: expected key=value")
         key, raw = item.split("=", 1)
         key = key.strip()
+        parts = [p.strip() for p in key.split(".")]
+        if not all(parts):
+            raise SpecError(f"--set {key!r}: every part of a dotted key must be non-empty")
         try:
             val = tomllib.loads(f"v = {raw.strip()}")["v"]
-        except tomllib.TOMLDecodeError:
+        except (tomllib.TOMLDecodeError, RecursionError):
             val = raw.strip()
         node = out
-        parts = key.split(".")
-        for p in parts[:-1]:
+        for k, p in enumerate(parts[:-1]):
             node = node.setdefault(p, {})
+            if not isinstance(node, dict):
+                raise SpecError(f"--set {key}: {'.'.join(parts[:k + 1])} is already set to a value")
+        if isinstance(node.get(parts[-1]), dict):
+            raise SpecError(f"--set {key}: its keys are already set one by one")
         node[parts[-1]] = val
     return out
 
 
 def format_validation(err: ValidationError, source: str, data: dict) -> str:
-    lines = []
+    """One line per field: ``source: dotted.field: message``; list entries with a name
+    are shown by name, the branch names of tagged unions are left out, and the errors
+    of one field (one per branch of a union) share its line."""
+    by_field: dict[str, list[str]] = {}
     for e in err.errors():
         loc = []
         node = data
-        for part in e["loc"]:
-            # show bodies by name rather than index where we can
-            if isinstance(part, int) and isinstance(node, list) and part < len(node):
-                item = node[part]
-                loc.append(item["name"] if isinstance(item, dict) and "name" in item else str(part))
-                node = item
-            elif isinstance(part, str) and part.endswith("]"):
-                continue  # tagged-union branch names
+        parts = e["loc"]
+        for i, part in enumerate(parts):
+            last = i == len(parts) - 1
+            if isinstance(part, int):
+                if isinstance(node, list) and 0 <= part < len(node):
+                    item = node[part]
+                    # show bodies by name rather than index where we can
+                    name = item.get("name") if isinstance(item, dict) else None
+                    loc.append(name if isinstance(name, str) and name.strip() else str(part))
+                    node = item
+                else:
+                    loc.append(str(part))
+                    node = None
+            elif part.endswith("]"):
+                continue  # a union branch (list[...], literal[...], function-after[...])
+            elif isinstance(node, dict) and part in _TAGS and part == node.get(
+                    "kind", "velocity" if parts[0] == "conditions" and i == 2 else None):
+                continue  # the branch of a tagged union: the entry's kind (a condition's defaults to velocity)
+            elif node is not None and not isinstance(node, (dict, list)):
+                continue  # a scalar's union branch (float, literal)
             else:
                 loc.append(str(part))
                 node = node.get(part) if isinstance(node, dict) else None
-        loc = [p for p in loc if p not in ("rectangle", "disc", "ring", "polygon", "profile", "velocity") or p == loc[-1]]
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
             msg = "unknown key"
-        field = ".".join(loc)
+        by_field.setdefault(".".join(loc), [])
+        if msg not in by_field[".".join(loc)]:
+            by_field[".".join(loc)].append(msg)
+    lines = []
+    for field, msgs in by_field.items():
+        msg = _one_line(" or ".join(msgs))
         lines.append(f"{source}: {field}: {msg}" if field else f"{source}: {msg}")
     return "\n".join(lines)
 
 
+# the tags of the spec's tagged unions (spec.Shape, spec.Condition, spec.Damage): they
+# appear in a validation error's location between a list entry and its field
+_TAGS = ("rectangle", "disc", "ring", "polygon", "profile", "box", "sphere", "velocity", "force", "clamp",
+         "linear_softening", "grady_kipp")
+
+
 def validate(data: dict, source: str) -> Case:
+    if not isinstance(data, dict):
+        raise SpecError(f"{source}: a case is a table of keys, not {type(data).__name__}")
+    dim = data.get("dimension", 2)
+    context = {"dimension": dim} if dim in (2, 3) and not isinstance(dim, bool) else None
     try:
-        return Case.model_validate(data)
+        return Case.model_validate(data, context=context)
     except ValidationError as e:
         raise SpecError(format_validation(e, source, data)) from None
 
 
 def variants_of(raw: dict) -> list[str | None]:
     v = raw.get("variants") or {}
-    return list(v) if v else [None]
+    return list(v) if isinstance(v, dict) and v else [None]
 
 
 def resolve(name_or_path: str, variant: str | None = None, overrides: dict | None = None) -> Case:
     """Load a case, apply a variant and overrides, validate."""
     path = find_case(name_or_path)
     raw = read_toml(path)
-    return resolve_raw(raw, str(path.name), variant, overrides)
+    return resolve_raw(raw, source_name(path, name_or_path), variant, overrides)
+
+
+def source_name(path: Path, given: str) -> str:
+    """How errors name a case file: a catalogue case by its file name, another file as given."""
+    return path.name if path.resolve().parent in (CATALOGUE, *user_catalogues()) else str(given)
 
 
 def resolve_raw(raw: dict, source: str, variant: str | None = None, overrides: dict | None = None) -> Case:
     raw = dict(raw)
     variants = raw.pop("variants", {}) or {}
+    if not isinstance(variants, dict):
+        raise SpecError(f"{source}: variants: a table of [variants.NAME] tables, not {type(variants).__name__}")
     if variant is not None:
         if variant not in variants:
             raise SpecError(f"{source}: variant: unknown variant {variant!r} (have: {', '.join(variants) or 'none'})")
-        raw = merge(raw, variants[variant], "")
+        if not isinstance(variants[variant], dict):
+            raise SpecError(f"{source}: variants.{variant}: a table of overrides, not {type(variants[variant]).__name__}")
+        try:
+            raw = merge(raw, variants[variant], "")
+        except SpecError as e:
+            raise SpecError(f"{source}: variants.{variant}.{e}") from None
         raw["variant"] = variant
     if overrides:
-        raw = merge(raw, overrides, "")
+        try:
+            raw = merge(raw, overrides, "")
+        except SpecError as e:
+            raise SpecError(f"{source}: --set {e}") from None
     return validate(raw, source)
 
 
@@ -167,7 +285,7 @@ def load_all(name_or_path: str, variant: str | None = None, overrides: dict | No
     path = find_case(name_or_path)
     raw = read_toml(path)
     names = [variant] if variant else variants_of(raw)
-    return [resolve_raw(raw, path.name, v, overrides) for v in names]
+    return [resolve_raw(raw, source_name(path, name_or_path), v, overrides) for v in names]
 
 
 def spec_dict(case: Case) -> dict:
@@ -183,6 +301,7 @@ def spec_hash(case: Case) -> str:
     contact parameters of interactions that are not contacts (they are never read,
     so a changed default of one does not make a kernel-bonded case new)."""
     d = spec_dict(case)
+    d.pop("expect", None)  # the outcome a case demonstrates does not change its run
     for it in d.get("interactions", []):
         if it.get("mode") != "contact":
             for k in CONTACT_ONLY:

@@ -64,10 +64,10 @@ def inside_polygon(p, vertices):
 
 def bounding_box(shape) -> tuple[np.ndarray, np.ndarray]:
     k = shape.kind
-    if k == "rectangle":
+    if k in ("rectangle", "box"):
         o = np.asarray(shape.origin, float)
         return o, o + np.asarray(shape.size, float)
-    if k in ("disc", "ring"):
+    if k in ("disc", "ring", "sphere"):
         c = np.asarray(shape.centre, float)
         r = shape.radius if k == "disc" else shape.outer
         return c - r, c + r
@@ -79,11 +79,29 @@ def bounding_box(shape) -> tuple[np.ndarray, np.ndarray]:
     raise ValueError(f"unknown shape kind {k!r}")
 
 
+def select(spacing: float, sel, pts: np.ndarray) -> np.ndarray:
+    """Boolean mask of the points (of one body, spaced ``spacing``) picked by a
+    selection (spec.Selection): a box, or the ``count`` rows nearest one side."""
+    d = pts.shape[1]
+    if sel.kind == "box":
+        lo = np.asarray(sel.lo[:d], float)
+        hi = np.asarray(sel.hi[:d], float)
+        return np.all((pts >= lo - 1e-9) & (pts <= hi + 1e-9), axis=1)
+    axis, upper = {"left": (0, False), "right": (0, True), "bottom": (1, False), "top": (1, True),
+                   "back": (2, False), "front": (2, True)}[sel.side]
+    if axis >= d:
+        raise ValueError(f"selection side {sel.side!r} needs a {axis + 1}D case")
+    c = pts[:, axis]
+    edge = c.max() if upper else c.min()
+    dist = (edge - c) if upper else (c - edge)
+    return dist < (sel.count - 0.5) * spacing
+
+
 def inside(shape, p):
     k = shape.kind
-    if k == "rectangle":
+    if k in ("rectangle", "box"):
         return inside_rectangle(p, shape.origin, shape.size)
-    if k == "disc":
+    if k in ("disc", "sphere"):
         return inside_disc(p, shape.centre, shape.radius, shape.closed)
     if k == "ring":
         return inside_ring(p, shape.centre, shape.outer, shape.inner)
@@ -135,3 +153,20 @@ def bow_displacement(bow, pts: np.ndarray) -> np.ndarray:
     u = np.zeros_like(pts)
     u[:, bow.axis] = bow.amplitude * f
     return u
+
+
+def array_members(body, spacing: float, dim: int) -> list[tuple[str, np.ndarray]]:
+    """(name, points) of every member of a body array (spec.BodyArray), or the body
+    itself when it has none. Member ``name[i,j,k]`` is the body's points moved by
+    ``(i, j, k) * (extent + gap)``, extent the size of the shape's bounding box; the
+    members run with the last axis fastest."""
+    pts = body_points(body.geometry, spacing, dim)
+    arr = body.array
+    if arr is None:
+        return [(body.name, pts)]
+    lo, hi = bounding_box(body.geometry.shape)
+    pitch = (hi[:dim] - lo[:dim]) + np.asarray(arr.gap, float)
+    out = []
+    for idx in np.ndindex(*arr.count):
+        out.append((f"{body.name}[{','.join(str(i) for i in idx)}]", pts + np.asarray(idx, float) * pitch))
+    return out

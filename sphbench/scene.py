@@ -8,25 +8,35 @@ import numpy as np
 
 from . import geometry
 from .kernels import kernel_factor
+from .mode_shapes import profile_velocity
 from .physics import art_stress, body_force, gradient_correction, viscosity, xsph
 from .physics import damping, force_condition
 from .physics import contact
 from .physics import damage, plasticity, schedule, total_lagrangian
+from .physics import quadratic_total
 from .spec import Case
 from .stack import Stack
 
-# term factories, in the order their snippets are emitted; each returns None
-# when the case does not enable the term
-TERM_FACTORIES = [gradient_correction.build, viscosity.build, xsph.build, art_stress.build, body_force.build]
-TERM_FACTORIES += [force_condition.build, damping.build]  # prescribed forces, damping (issue 6)
-TERM_FACTORIES.append(contact.build)  # penalty contact and friction between bodies (issue 3)
-# issue 5: plasticity (update) and damage (update_sigma) come before artificial
-# stress, so its R is formed from the damaged stress; schedules of prescribed velocities
-TERM_FACTORIES.insert(TERM_FACTORIES.index(art_stress.build), plasticity.build)
-TERM_FACTORIES.insert(TERM_FACTORIES.index(art_stress.build), damage.build)
-TERM_FACTORIES.append(schedule.build)
-# last: its update_sigma turns the finished Cauchy stress into the reference pair tensor
-TERM_FACTORIES.append(total_lagrangian.build)
+# The physics terms, one factory each (None when the case leaves the term off), in the
+# order the stack emits their snippets at every insertion point and lays out their
+# parameters and arrays. The order decides what a term sees (a later term reads what an
+# earlier one wrote) and the order of the floating-point sums (changing it changes results
+# at round-off), so a new term goes where its comment says why.
+TERM_FACTORIES = (
+    gradient_correction.build,  # pass1_store: L and drho from the corrected gradient, first
+    viscosity.build,            # pass2_pair: -Pi_ab on the pair tensor's diagonal
+    xsph.build,                 # pass1: the XSPH velocity xs
+    plasticity.build,           # update: radial return of S, before sigma is formed
+    damage.build,               # update_sigma: softens sigma / sr2, before artificial stress and the total form read them
+    art_stress.build,           # update_sigma: R from the (damaged) stress; pass2_pair: f^n (R_a + R_b)
+    body_force.build,           # accel: gravity
+    force_condition.build,      # step, accel: prescribed forces
+    damping.build,              # accel: -c v
+    contact.build,              # step: penalty contact and friction forces into acc, after pass 2
+    schedule.build,             # step: prescribed velocities of the time (vpres), before the integration
+    total_lagrangian.build,     # last: update_sigma turns the finished Cauchy stress into the reference pair tensor
+    quadratic_total.build,      # or, as last, the total form with the quadratic fit (docs/BENDING.md)
+)
 
 
 @dataclass
@@ -48,6 +58,10 @@ class Scene:
     kernel_mask: np.ndarray
     stack: Stack
     extra: dict = field(default_factory=dict)
+    # declared body (spec index) of each particle; body is the member: the same but
+    # for body arrays, whose members are bodies of their own
+    group: np.ndarray | None = None
+    member_group: np.ndarray | None = None  # declared body of each member
 
     @property
     def n(self) -> int:
@@ -66,55 +80,25 @@ class Scene:
         return kernel_factor(self.case.kernel.kind, self.dim, self.h)
 
 
-def select(case: Case, sel, pts: np.ndarray) -> np.ndarray:
-    """Boolean mask of the particles of one body picked by a selection."""
-    d = pts.shape[1]
-    if sel.kind == "box":
-        lo = np.asarray(sel.lo[:d], float)
-        hi = np.asarray(sel.hi[:d], float)
-        return np.all((pts >= lo - 1e-9) & (pts <= hi + 1e-9), axis=1)
-    axis, upper = {"left": (0, False), "right": (0, True), "bottom": (1, False), "top": (1, True),
-                   "back": (2, False), "front": (2, True)}[sel.side]
-    if axis >= d:
-        raise ValueError(f"selection side {sel.side!r} needs a {axis + 1}D case")
-    c = pts[:, axis]
-    edge = c.max() if upper else c.min()
-    dist = (edge - c) if upper else (c - edge)
-    return dist < (sel.count - 0.5) * case.spacing
-
-
 def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
     d = case.dimension
-    xs, vs, ms, rho0, K, G, cs, bid = [], [], [], [], [], [], [], []
-    names = [b.name for b in case.bodies]
+    xs, vs, ms, rho0, K, G, cs, bid, gid = [], [], [], [], [], [], [], [], []
+    names = [b.name for b in case.bodies]  # declared bodies (groups of members)
+    member_names: list[str] = []  # a body array's members are bodies of their own
+    member_group: list[int] = []
     for k, b in enumerate(case.bodies):
-        p = geometry.body_points(b.geometry, case.spacing, d)
-        if len(p) == 0:
+        members = geometry.array_members(b, case.spacing, d)
+        if len(members[0][1]) == 0:
             raise ValueError(f"bodies.{b.name}.geometry: the shape holds no lattice point")
-        n = len(p)
-        v = np.zeros((n, d))
-        if b.velocity is not None:
-            v[:] = np.asarray(b.velocity, float)
-        if b.spin:
-            if d != 2:
-                raise ValueError(f"bodies.{b.name}.spin: only 2D spins are supported")
-            c = p.mean(axis=0)
-            v[:, 0] += -b.spin * (p[:, 1] - c[1])
-            v[:, 1] += b.spin * (p[:, 0] - c[0])
-        mat = b.material
-        mass = b.particle_mass if b.particle_mass is not None else mat.rho * case.spacing**d
-        xs.append(p)
-        vs.append(v)
-        ms.append(np.full(n, mass))
-        # rest density consistent with the particle mass on the lattice
-        rho0.append(np.full(n, mass / case.spacing**d))
-        K.append(np.full(n, mat.bulk))
-        G.append(np.full(n, mat.shear))
-        cs.append(np.full(n, mat.sound_speed))
-        bid.append(np.full(n, k, np.int64))
+        for mname, p in members:
+            _add_member(case, b, k, len(member_names), p, xs, vs, ms, rho0, K, G, cs, bid, gid)
+            member_names.append(mname)
+            member_group.append(k)
     x = np.concatenate(xs)
     v = np.concatenate(vs)
     body = np.concatenate(bid)
+    group = np.concatenate(gid)
+    check_overlap(case, x, group)
     n = len(x)
     vmask = np.zeros((n, d), bool)
     vpres = np.zeros((n, d))
@@ -122,7 +106,7 @@ def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
     cond_names: list[str] = []
     for k, b in enumerate(case.bodies):
         if b.motion != "free":
-            sel = body == k
+            sel = group == k
             vmask[sel] = True
             vpres[sel] = 0.0 if b.motion == "fixed" else v[sel]
             cond[sel] = len(cond_names)
@@ -130,32 +114,101 @@ def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
     loads = []  # force conditions: (index, particles, condition)
     for k, c in enumerate(case.conditions):
         bi = names.index(c.body)
-        idx = np.flatnonzero(body == bi)
-        pick = idx[select(case, c.select, x[idx])]
+        idx = np.flatnonzero(group == bi)
+        pick = idx[geometry.select(case.spacing, c.select, x[idx])]
         if len(pick) == 0:
             raise ValueError(f"conditions.{k}.select: selects no particle of body {c.body!r}")
         if c.kind == "force":
             loads.append((k, pick, c))
         else:
-            for a, val in enumerate(c.velocity):
+            for a, val in enumerate([0.0] * d if c.kind == "clamp" else c.velocity):
                 if val is not None:
                     vmask[pick, a] = True
                     vpres[pick, a] = val
                     v[pick, a] = val
         cond[pick] = len(cond_names)
         cond_names.append(c.name or f"{c.body}_{c.select.side or 'box'}{k}")
-    nb = len(case.bodies)
-    kmask = np.zeros((nb, nb), bool)
-    for a in range(nb):
-        for b in range(nb):
-            kmask[a, b] = case.interaction_mode(names[a], names[b]) == "kernel"
+    kmask = kernel_mask(case, np.asarray(member_group, np.int64))
     terms = [f(case) for f in TERM_FACTORIES] + list(extra_terms or [])
     m_all, cs_all = np.concatenate(ms), np.concatenate(cs)
     uniform = tuple(name for name, arr in (("m", m_all), ("cs", cs_all)) if len(arr) and np.all(arr == arr[0]))
     stack = Stack(d, case.kernel.kind, terms, uniform=uniform)
     scene = Scene(case, x, v, m_all, np.concatenate(rho0), np.concatenate(K), np.concatenate(G),
-                  cs_all, body, names, vmask, vpres, cond, cond_names, kmask, stack,
-                  extra=force_condition.fill(n, d, m_all, loads) if loads else {})
+                  cs_all, body, member_names, vmask, vpres, cond, cond_names, kmask, stack,
+                  extra=force_condition.fill(n, d, m_all, loads) if loads else {}, group=group,
+                  member_group=np.asarray(member_group, np.int64))
     for term in stack.terms:  # initial values of the terms' own arrays
         scene.extra.update(term.scene_arrays(scene))
     return scene
+
+
+def check_overlap(case: Case, x: np.ndarray, group: np.ndarray) -> None:
+    """Refuse two interacting bodies (kernel or contact) whose particles coincide: closer
+    than a quarter spacing (less the bodies' jitter), where their lattices overlap. A
+    ValueError names the first body and the place."""
+    from scipy.spatial import cKDTree
+
+    names = [b.name for b in case.bodies]
+    trees = {}
+    for a in range(len(names)):
+        for b in range(a + 1, len(names)):
+            if case.interaction_mode(names[a], names[b]) == "none":
+                continue
+            jit = case.bodies[a].geometry.jitter + case.bodies[b].geometry.jitter
+            tol = case.spacing * max(0.25 - jit, 1e-6)
+            for k in (a, b):
+                if k not in trees:
+                    trees[k] = cKDTree(x[group == k])
+            dist, _ = trees[b].query(x[group == a], distance_upper_bound=tol)
+            close = np.flatnonzero(dist < tol)
+            if len(close):
+                i = int(close[0])
+                at = ", ".join(f"{c:.4g}" for c in x[group == a][i])
+                raise ValueError(f"bodies.{names[a]}: {len(close)} of its particles coincide with particles of body "
+                                 f"{names[b]!r} (the first at ({at}), {dist[i]:.3g} apart, under {tol:.3g}); the "
+                                 f"bodies overlap: move one, or give the pair mode = 'none' to let them pass "
+                                 f"through each other")
+
+
+def kernel_mask(case: Case, member_group: np.ndarray) -> np.ndarray:
+    """(members x members) True where two members interact through the kernel: a
+    member with itself, members of different declared bodies as case.interaction_mode
+    says, never two members of one body array."""
+    names = [b.name for b in case.bodies]
+    nb = len(names)
+    gmask = np.zeros((nb, nb), bool)
+    for a in range(nb):
+        for b in range(nb):
+            gmask[a, b] = a != b and case.interaction_mode(names[a], names[b]) == "kernel"
+    kmask = gmask[member_group[:, None], member_group[None, :]]
+    np.fill_diagonal(kmask, True)
+    return kmask
+
+
+def _add_member(case, b, k, member, p, xs, vs, ms, rho0, K, G, cs, bid, gid):
+    """Append the particle arrays of one member (of declared body b, index k)."""
+    d = case.dimension
+    n = len(p)
+    v = np.zeros((n, d))
+    if b.velocity is not None:
+        v[:] = np.asarray(b.velocity, float)
+    if b.spin:
+        if d != 2:
+            raise ValueError(f"bodies.{b.name}.spin: only 2D spins are supported")
+        c = p.mean(axis=0)
+        v[:, 0] += -b.spin * (p[:, 1] - c[1])
+        v[:, 1] += b.spin * (p[:, 0] - c[0])
+    if b.velocity_profile is not None:
+        v += profile_velocity(b.velocity_profile, p)
+    mat = b.material
+    mass = b.particle_mass if b.particle_mass is not None else mat.rho * case.spacing**d
+    xs.append(p)
+    vs.append(v)
+    ms.append(np.full(n, mass))
+    # rest density consistent with the particle mass on the lattice
+    rho0.append(np.full(n, mass / case.spacing**d))
+    K.append(np.full(n, mat.bulk))
+    G.append(np.full(n, mat.shear))
+    cs.append(np.full(n, mat.sound_speed))
+    bid.append(np.full(n, member, np.int64))
+    gid.append(np.full(n, k, np.int64))

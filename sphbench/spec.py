@@ -10,8 +10,11 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal, Optional, Union
 
-from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, field_serializer, field_validator,
-                      model_validator)
+import numpy as np
+
+from pydantic_core import core_schema
+from pydantic import (AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationInfo,
+                      field_serializer, field_validator, model_validator)
 
 # Courant number (on h) above which a fixed dt is refused:
 # dt <= CFL_LIMIT * h / max(c + |v0|). Measured on the A.1 plate (spacing 2,
@@ -21,11 +24,76 @@ from pydantic import (BaseModel, ConfigDict, Discriminator, Field, Tag, field_se
 CFL_LIMIT = 1.0
 
 
+INT64 = 2**63 - 1
+
+
+def _strict_numbers(schema):
+    """Make every number and bool of a core schema strict (no string or bool becomes a
+    number, no number or string a bool; an int is still a valid float) and bound every
+    int to int64. Applied by :class:`Strict` to each model, so it covers every field."""
+    if isinstance(schema, dict):
+        if schema.get("type") in ("float", "int", "bool"):
+            schema["strict"] = True
+        if schema.get("type") == "literal" and not all(isinstance(e, str) for e in schema["expected"]):
+            # a number literal (dimension): lax mode takes 2.0 and True for 2 and 1
+            literal = dict(schema)
+            schema.clear()
+            schema.update(core_schema.no_info_before_validator_function(_literal_type(literal["expected"]), literal))
+            return schema
+        if schema.get("type") == "int":
+            schema["le"] = min(schema.get("le", INT64), INT64)
+            schema["ge"] = max(schema.get("ge", -INT64 - 1), -INT64 - 1)
+        if schema.get("type") in ("int", "bool") and not schema.get("_numpy"):
+            # numpy integers and bools (computed values in code) are ints and bools
+            inner = dict(schema, _numpy=True)
+            schema.clear()
+            schema.update(core_schema.no_info_before_validator_function(_from_numpy, inner))
+            return schema
+        for v in schema.values():
+            _strict_numbers(v)
+    elif isinstance(schema, list):
+        for v in schema:
+            _strict_numbers(v)
+    return schema
+
+
+def _from_numpy(v):
+    return v.item() if isinstance(v, (np.integer, np.bool_)) else v
+
+
+def _literal_type(expected):
+    """A check that a literal's value has the type of one of its choices (2.0 is not 2)."""
+    types = {type(e) for e in expected}
+
+    def check(v):
+        if type(v) not in types:
+            raise ValueError(f"should be {' or '.join(map(repr, expected))} (got {v!r})")
+        return v
+
+    return check
+
+
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    """Base of every spec model: unknown keys refused, frozen, strict numbers, and no
+    non-finite float anywhere (inf and nan are refused with the field's name)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @classmethod
+    def __get_pydantic_core_schema__(cls, source, handler):
+        return _strict_numbers(handler(source))
 
 
-Vector = list[float]
+def _dimension_components(v, info: ValidationInfo):
+    """A vector has as many components as the case has dimensions (the dimension comes
+    in the validation context: catalogue.validate passes it)."""
+    d = (info.context or {}).get("dimension")
+    if d is not None and len(v) != d:
+        raise ValueError(f"needs {d} components for a {d}D case (got {len(v)})")
+    return v
+
+
+Vector = Annotated[list[float], AfterValidator(_dimension_components)]
 
 
 # ---------------------------------------------------------------- shapes
@@ -80,7 +148,32 @@ class Profile(Strict):
     waist_h: float = Field(gt=0)
 
 
-Shape = Annotated[Union[Rectangle, Disc, Ring, Polygon, Profile], Field(discriminator="kind")]
+class Box(Strict):
+    """A 3D rectangle: the cell centres of [origin, origin + size] (a rectangle with
+    three components is the same set of points)."""
+
+    kind: Literal["box"]
+    origin: Vector
+    size: Vector
+
+    @field_validator("size")
+    @classmethod
+    def _positive(cls, v):
+        if any(s <= 0 for s in v):
+            raise ValueError(f"every size must be > 0 (got {v})")
+        return v
+
+
+class Sphere(Strict):
+    """A 3D disc: lattice points within ``radius`` of ``centre``."""
+
+    kind: Literal["sphere"]
+    centre: Vector
+    radius: float = Field(gt=0)
+    closed: bool = Field(True, description="include lattice points exactly on the surface")
+
+
+Shape = Annotated[Union[Rectangle, Disc, Ring, Polygon, Profile, Box, Sphere], Field(discriminator="kind")]
 
 
 class Bow(Strict):
@@ -96,6 +189,23 @@ class Bow(Strict):
     length: float = Field(gt=0)
     axis: int = Field(0, ge=0, le=2)
     along: int = Field(1, ge=0, le=2)
+
+
+class VelocityProfile(Strict):
+    """An initial velocity field over a body (geometry.profile_velocity): the component
+    ``axis`` of the velocity is amplitude * f(xi) / f(1), xi = (p[along] - start) / length,
+    f = 0 for xi < 0. Shapes: cantilever_mode, the Euler-Bernoulli mode ``mode`` of a
+    beam clamped at xi = 0 and free at xi = 1 (k L = 1.8751, 4.6941, 7.8548),
+    f = cosh kx - cos kx - s (sinh kx - sin kx), s = (cosh kL + cos kL) / (sinh kL + sin kL);
+    so the velocity at the free end is ``amplitude``. Added to the body's ``velocity``."""
+
+    shape: Literal["cantilever_mode"]
+    amplitude: float
+    start: float = 0.0
+    length: float = Field(gt=0)
+    mode: int = Field(1, ge=1, le=3)
+    axis: int = Field(1, ge=0, le=2)
+    along: int = Field(0, ge=0, le=2)
 
 
 class Geometry(Strict):
@@ -143,12 +253,65 @@ class Material(Strict):
 
 class Body(Strict):
     name: str
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v):
+        # overrides address a body by name in a dotted key (bodies.NAME.velocity)
+        if not v.strip() or "." in v:
+            raise ValueError(f"a body name must be non-empty and hold no '.' (got {v!r})")
+        return v
+
     geometry: Geometry
     material: Material = Material()
     motion: Literal["free", "fixed", "prescribed"] = "free"
     velocity: Optional[Vector] = None
+    velocity_profile: Optional[VelocityProfile] = Field(
+        None, description="initial velocity field over the body (a mode shape), added to velocity")
     spin: float = Field(0.0, description="initial angular velocity about the centroid (2D)")
     particle_mass: Optional[float] = Field(None, gt=0, description="default rho * spacing^dim")
+    array: Optional["BodyArray"] = Field(None, description="repeat the body on a grid: members that meet "
+                                         "each other only as array.mode says (scene.expand_arrays)")
+
+
+class BodyArray(Strict):
+    """A body repeated on a grid (the columns of a coating): ``count[a]`` members along
+    axis a, each a copy of the body's geometry moved by ``index * (extent + gap)``,
+    extent the size of the shape's bounding box, so neighbouring members' surfaces are
+    ``gap`` apart (a fraction of a spacing is allowed: members are separate lattices).
+    Members never interact through the kernel; with ``mode = "contact"`` every pair of
+    members meets through penalty contact with the parameters below (an interaction's
+    contact fields), with ``"none"`` they pass through each other. An interaction or
+    condition that names the body applies to every member."""
+
+    count: list[int]
+    gap: Vector
+    mode: Literal["contact", "none"] = "contact"
+    R_contact: float = Field(1.0, gt=0)
+    stiffness: float = Field(0.3, gt=0)
+    mu: float = Field(0.0, ge=0)
+    stick_fraction: float = Field(0.5, gt=0)
+    zone_weight: Literal["hat", "uniform"] = "hat"
+    damping: float = Field(0.0, ge=0)
+
+    @field_validator("count")
+    @classmethod
+    def _count(cls, v):
+        if not v or any(c < 1 for c in v):
+            raise ValueError(f"every count must be >= 1 (got {v})")
+        return v
+
+    @field_validator("gap")
+    @classmethod
+    def _gap(cls, v):
+        if any(g < 0 for g in v):
+            raise ValueError(f"every gap must be >= 0 (got {v})")
+        return v
+
+    def interaction(self, name: str) -> "Interaction":
+        """The interaction between two members of the array named ``name``."""
+        fields = self.model_dump(exclude={"count", "gap"})
+        return Interaction(bodies=(name, name), **fields)
 
 
 class Interaction(Strict):
@@ -177,6 +340,9 @@ class Interaction(Strict):
         if not math.isfinite(v):
             raise ValueError("must be finite: write a large value (1e30) for pure Coulomb friction")
         return v
+
+
+Body.model_rebuild()  # Body.array names BodyArray, defined after it
 
 
 class Selection(Strict):
@@ -250,6 +416,31 @@ class ForceCondition(Strict):
     select: Selection = Selection(kind="box", lo=[-1e300] * 3, hi=[1e300] * 3)
     force: Vector
     ramp_time: Optional[float] = Field(None, gt=0, description="time over which the force grows from 0")
+    schedule: Optional[list[tuple[float, float]]] = Field(
+        None, description="[[t, factor], ...]: force times a piecewise-linear factor of time, in place of "
+                          "ramp_time (so a load can be ramped, held and released; repeat a time for a jump)")
+
+    @field_validator("schedule")
+    @classmethod
+    def _schedule(cls, v):
+        return VelocityCondition._schedule(v)
+
+    @model_validator(mode="after")
+    def _one_law(self):
+        if self.schedule is not None and self.ramp_time is not None:
+            raise ValueError("give ramp_time or schedule, not both (a ramp is the schedule [[0, 0], [ramp_time, 1]])")
+        return self
+
+
+class ClampCondition(Strict):
+    """Clamp the selected particles: every velocity component held at zero, so they
+    keep their places (the clamped end of a cantilever: the rows of the body beyond
+    its clamp face, which keep the kernel sums of the clamped section complete)."""
+
+    kind: Literal["clamp"]
+    name: Optional[str] = None
+    body: str
+    select: Selection
 
 
 def _condition_kind(v):
@@ -258,7 +449,8 @@ def _condition_kind(v):
 
 # tagged union on `kind`; a condition without `kind` is a velocity condition
 Condition = Annotated[
-    Union[Annotated[VelocityCondition, Tag("velocity")], Annotated[ForceCondition, Tag("force")]],
+    Union[Annotated[VelocityCondition, Tag("velocity")], Annotated[ForceCondition, Tag("force")],
+          Annotated[ClampCondition, Tag("clamp")]],
     Discriminator(_condition_kind),
 ]
 
@@ -331,6 +523,14 @@ class Hourglass(Strict):
     alpha: float = Field(10.0, gt=0, description="strength of the pair penalty on F X_ab - x_ab, in units of E")
 
 
+class Quadratic(Strict):
+    """The total form's quadratic-fit gradient and residual stabilisation
+    (physics/quadratic_total.py, docs/BENDING.md)."""
+
+    stabilisation: float = Field(1.0, ge=0, description="alpha: the fit residual's energy, alpha G V0 |r / h|^2 "
+                                 "per neighbour weight; zero for every quadratic motion, so bending does not depend on it")
+
+
 class Physics(Strict):
     viscosity: Optional[Viscosity] = Viscosity()
     xsph: Optional[XSPH] = None
@@ -346,6 +546,9 @@ class Physics(Strict):
         "updated", description="'updated': the thesis's SPH, kernel on the current positions; 'total': "
         "the total Lagrangian form, kernel on the positions at t = 0, no change of neighbours, hence no "
         "tensile instability (physics/total_lagrangian.py)")
+    quadratic: Optional[Quadratic] = Field(
+        None, description="total form only: the reference gradient from a weighted quadratic fit (exact for "
+        "bending at free surfaces) with its residual as the hourglass control (physics/quadratic_total.py)")
     hourglass: Optional[Hourglass] = Field(
         None, description="total form only: a pair penalty on the part of each pair's motion that F does not "
         "describe (the zero-energy modes), Ganzenmueller 2015 (physics/total_lagrangian.py)")
@@ -370,8 +573,8 @@ class Kernel(Strict):
     def _skin(cls, v):
         if v == "auto":
             return v
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or v < 0:
-            raise ValueError(f"should be a number of spacings >= 0 or 'auto', not {v!r}")
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < math.inf:
+            raise ValueError(f"should be a finite number of spacings >= 0 or 'auto', not {v!r}")
         return float(v)
 
 
@@ -411,7 +614,33 @@ class Case(Strict):
     time: Time
     output: Output = Output()
     variant: Optional[str] = None
+    expect: Optional[Literal["complete", "unstable"]] = Field(
+        None, description="the outcome this case demonstrates (default complete): a variant that shows a "
+        "failure by design says 'unstable', and its run succeeds (exit 0) when it does go unstable")
     report: dict = Field(default_factory=dict, description="free-form settings read by the case's report")
+
+    @field_validator("name", "variant")
+    @classmethod
+    def _folder_name(cls, v):
+        # the name and variant become folder names under the results folder
+        if v is None:
+            return v
+        bad = [c for c in v if c in '/\\:' or ord(c) < 32]
+        if not v.strip() or v.startswith(".") or bad:
+            raise ValueError(f"{v!r} cannot be a folder name: it must be non-empty, not start with '.', and hold "
+                             f"no '/', '\\', ':' or control character")
+        return v
+
+    @field_validator("report")
+    @classmethod
+    def _report_finite(cls, v):
+        def walk(x, where):
+            if isinstance(x, float) and not math.isfinite(x):
+                raise ValueError(f"entry {where or '(root)'} must be a finite number (got {x})")
+            for k, e in (x.items() if isinstance(x, dict) else enumerate(x) if isinstance(x, list) else ()):
+                walk(e, f"{where}.{k}" if where else str(k))
+        walk(v, "")
+        return v
 
     @field_validator("spacing")
     @classmethod
@@ -437,7 +666,9 @@ class Case(Strict):
         vmax = 0.0
         for b in self.bodies:
             v = b.velocity or [0.0] * self.dimension
-            vmax = max(vmax, math.sqrt(sum(c * c for c in v)))
+            # a cantilever mode's largest value is its free end's: |amplitude|
+            vp = abs(b.velocity_profile.amplitude) if b.velocity_profile is not None else 0.0
+            vmax = max(vmax, math.sqrt(sum(c * c for c in v)) + vp)
         return vmax
 
     def stable_dt(self) -> float:
@@ -461,18 +692,30 @@ class Case(Strict):
             shape = b.geometry.shape
             for attr in ("origin", "size", "centre"):
                 vec(f"bodies.{b.name}.geometry.shape.{attr}", getattr(shape, attr, None))
+            if shape.kind in ("box", "sphere") and d != 3:
+                raise ValueError(f"bodies.{b.name}.geometry.shape.kind: {shape.kind!r} is a 3D shape (this case is {d}D)")
+            vp = b.velocity_profile
+            if vp is not None and max(vp.axis, vp.along) >= d:
+                raise ValueError(f"bodies.{b.name}.velocity_profile: axis and along must be below {d} in a {d}D case")
+            if b.array is not None:
+                vec(f"bodies.{b.name}.array.count", b.array.count)
+                vec(f"bodies.{b.name}.array.gap", b.array.gap)
         for k, c in enumerate(self.conditions):
             if c.body not in names:
                 raise ValueError(f"conditions.{k}.body: no body named {c.body!r} (bodies: {known})")
-            vec(f"conditions.{k}.{c.kind}", c.velocity if c.kind == "velocity" else c.force)
+            if c.kind != "clamp":
+                vec(f"conditions.{k}.{c.kind}", c.velocity if c.kind == "velocity" else c.force)
         for k, it in enumerate(self.interactions):
             for nm in it.bodies:
                 if nm not in names:
                     raise ValueError(f"interactions.{k}.bodies: no body named {nm!r} (bodies: {known})")
-            if it.mode == "contact" and it.bodies[0] == it.bodies[1]:
-                raise ValueError(f"interactions.{k}.bodies: contact needs two different bodies (got {it.bodies[0]!r} twice)")
-            if it.mode == "contact" and d != 2:
-                raise ValueError(f"interactions.{k}.mode: contact is implemented in 2D only (this case is {d}D)")
+            if it.bodies[0] == it.bodies[1]:
+                raise ValueError(f"interactions.{k}.bodies: an interaction needs two different bodies (got "
+                                 f"{it.bodies[0]!r} twice; a body always interacts with itself through the kernel)")
+            first = next(j for j, o in enumerate(self.interactions) if set(o.bodies) == set(it.bodies))
+            if first != k:
+                raise ValueError(f"interactions.{k}.bodies: a second interaction for {it.bodies[0]!r} and "
+                                 f"{it.bodies[1]!r} (interactions.{first} is the first); give one per pair")
         vec("physics.body_force", self.physics.body_force)
         if self.physics.formulation == "total":
             ph = self.physics
@@ -481,12 +724,22 @@ class Case(Strict):
                                  "never changes neighbours, so there is no tensile instability to correct); remove it")
             if ph.gradient_correction:
                 raise ValueError("physics.gradient_correction: built into formulation = 'total'; remove it")
+            if ph.quadratic is not None and ph.hourglass is not None:
+                raise ValueError("physics.hourglass: not used with physics.quadratic (its fit residual is the "
+                                 "hourglass control); remove one")
         elif self.physics.hourglass is not None:
             raise ValueError("physics.hourglass: only for formulation = 'total' (set physics.formulation)")
+        elif self.physics.quadratic is not None:
+            raise ValueError("physics.quadratic: only for formulation = 'total' (set physics.formulation)")
         for sec in ("plasticity", "damage"):
             for nm in getattr(getattr(self.physics, sec), "bodies", None) or []:
                 if nm not in names:
                     raise ValueError(f"physics.{sec}.bodies: no body named {nm!r} (bodies: {known})")
+        if self.time.dt is not None and self.time.t_end is not None:
+            frame = self.time.t_end / self.output.frames
+            if self.time.dt > frame * (1 + 1e-12):
+                raise ValueError(f"time.dt: {self.time.dt:g} is above the frame interval {frame:.4g} (time.t_end / "
+                                 f"output.frames), so it could not be kept; lower it or store fewer frames")
         if self.time.dt is not None and not self.time.allow_unstable_dt:
             lim = self.stable_dt()
             if self.time.dt > lim:

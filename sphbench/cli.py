@@ -181,28 +181,28 @@ def sweep(name: str = typer.Argument(..., help="sweep name (catalogue/sweeps/NAM
 
 
 @app.command()
-def report(cases: Optional[List[str]] = typer.Argument(None, help="cases to report (default: every case with runs)"),
+def report(cases: Optional[List[str]] = typer.Argument(None, help="reports to write (default: every report "
+                                                       "with runs to read)"),
            out: Path = typer.Option(Path("reports"), "--out", help="folder for the PDFs and JSON")):
-    """Write reports/<case>.pdf and reports/<case>.json from the runs of the catalogue's
+    """Write reports/<name>.pdf and reports/<name>.json from the runs of the catalogue's
     specs (and of the case's sweeps); a run made with --set stands in, with a warning, only
     for a variant that has no run of its own."""
-    from .report import REPORTS, report_case
+    from .report import report_case, with_data
 
-    names = cases or [n for n in REPORTS if _has_runs(n)]
+    names = cases or with_data()
     if not names:
         fail("no runs to report: run a case first (sphbench run plate_hole)")
     for name in names:
         try:
             pdf, js = report_case(name, out)
-        except (SpecError, ValueError, FileNotFoundError) as e:
+        except FileNotFoundError as e:
+            if cases:
+                fail(f"report {name}: {e}")
+            typer.echo(f"{name}: skipped: {e}", err=True)  # some runs, not those this report reads
+            continue
+        except (SpecError, ValueError) as e:
             fail(f"report {name}: {e}")
         typer.echo(f"{name}: {pdf} {js}")
-
-
-def _has_runs(name):
-    from . import store
-
-    return bool(store.runs(name))
 
 
 @app.command()
@@ -261,7 +261,7 @@ def stability(cases: Optional[List[str]] = typer.Argument(None, help="suite case
     except (SpecError, ValueError) as e:
         fail(str(e))
     if as_json:
-        from .report import clean
+        from .report.common import clean
 
         typer.echo(json.dumps(clean(rows), indent=2))
     else:

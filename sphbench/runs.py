@@ -215,38 +215,6 @@ def warn_engine(name: str, runs: dict) -> None:
                   f"{ds.attrs.get('engine_version', '1')}, now {now}); rerun it", file=sys.stderr)
 
 
-def sweep_cases(name: str) -> list[Case]:
-    """The resolved points of every catalogue sweep of case ``name``."""
-    from .catalogue import read_toml
-    from .sweep import expand, sweep_paths
-
-    cases = []
-    for sweep, path in sorted(sweep_paths().items()):
-        if read_toml(path).get("case") != name:
-            continue
-        cases += [p.case for p in expand(sweep)[1]]
-    return cases
-
-
-def specified_cases(name: str, sweeps: bool = True) -> list[Case]:
-    """The case's catalogue variants and (with ``sweeps``) the points of its catalogue sweeps."""
-    from .catalogue import load_all
-
-    return list(load_all(name)) + (sweep_cases(name) if sweeps else [])
-
-
-def sweep_runs(sweep: str, extra_set: list[str] | None = None, statuses=REPORT_STATUSES) -> list:
-    """(point name, dataset) of every point of a sweep whose spec has a run that counts
-    for a report, in the sweep's order."""
-    from .sweep import expand
-
-    _, points = expand(sweep, extra_set)
-    cur = reported([p.case for p in points], statuses)
-    out = [(p.name, cur[spec_hash(p.case)]) for p in points if spec_hash(p.case) in cur]
-    warn_engine(f"sweep {sweep}", dict(out))
-    return out
-
-
 def _stand_in(name: str, variant, key: str):
     """The latest complete non-sweep run of a variant, with a warning that it is not
     the catalogue's setting (None when there is none)."""
@@ -263,16 +231,16 @@ def _stand_in(name: str, variant, key: str):
     return None
 
 
-def specified_runs(name: str, sweeps: bool = True) -> list:
-    """Runs of the case's catalogue variants and (with ``sweeps``) of the points of its
-    catalogue sweeps, each exactly as specified now (:func:`reported`): a list of
+def specified_runs(name: str, points=()) -> list:
+    """Runs of the case's catalogue variants and of further specs of it (``points``: the
+    points of its sweeps), each exactly as specified now (:func:`reported`): a list of
     datasets, oldest first. Experiments run with ``--set`` are left out, except that
-    a catalogue variant with no run of its own (and no sweep point of it) is stood in
-    for by its latest non-sweep run, with a warning."""
+    a catalogue variant with no run of its own (and no point of it) is stood in for
+    by its latest non-sweep run, with a warning."""
     from .catalogue import load_all
 
     variants = list(load_all(name))
-    runs = reported(variants + (sweep_cases(name) if sweeps else []))
+    runs = reported(variants + list(points))
     have = {ds.attrs.get("variant") or None for ds in runs.values()}
     out = list(runs.values())
     for case in variants:
@@ -311,5 +279,5 @@ def catalogue_runs(name: str) -> dict:
 
 
 def has_runs(names) -> bool:
-    """Some readable stored run of any of these cases exists."""
-    return any(True for n in names for _ in _scan(n))
+    """Some readable stored run of any of these cases, complete or unstable, exists."""
+    return any(a.get("status") in REPORT_STATUSES for n in names for _, a in _scan(n))

@@ -36,18 +36,9 @@ import numpy as np
 
 from . import measures, store
 from .catalogue import resolve, resolve_raw, spec_dict
+from .limits import ANGULAR_DRIFT, ENERGY_GROWTH, FRACTURE_PAIRS, LINEAR_DRIFT
+from .runs import case_of
 from .spec import Case
-
-ENERGY_GROWTH = 0.25  # (E - E0) / E0 above which energy has been made from nothing
-LINEAR_DRIFT = 1e-10  # relative drift of the total linear momentum (issue 4 target)
-ANGULAR_DRIFT = 0.10  # fraction of L0 lost or gained (issue 4: keep >= 90% of L0)
-FRACTURE_PAIRS = 0  # broken initial-neighbour pairs tolerated at the last frame
-
-
-def _case_of(ds) -> Case:
-    import tomllib
-
-    return resolve_raw(tomllib.loads(ds.attrs["spec"]), "run.nc")
 
 
 def isolated(case: Case) -> bool:
@@ -67,7 +58,7 @@ def _step_of_time(ds, t):
 
 def assess(ds) -> dict:
     """Verdict of one stored run (see the module doc) and the measures behind it."""
-    case = _case_of(ds)
+    case = case_of(ds)
     free = isolated(case)
     flags = []
     status = ds.attrs.get("status")

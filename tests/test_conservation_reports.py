@@ -101,10 +101,8 @@ def test_rings_fracture_json(tmp_path, monkeypatch):
     r = rings.analyse(ds)
     assert r["initial_pairs"] > 0 and r["fracture_measure"] >= 0
     assert r["fractured"] == (r["fracture_measure"] > 0)
-    import sphbench.report as rep
-
-    monkeypatch.setattr(rep, "catalogue_runs", lambda name: {"tiny": ds})
-    monkeypatch.setattr(rep, "sweep_cases", lambda name: [])
+    monkeypatch.setattr(rings, "catalogue_runs", lambda name: {"tiny": ds})
+    monkeypatch.setattr(rings, "sweep_cases", lambda name: [])
     pdf, js = rings.report("rubber_rings", tmp_path)
     d = json.loads(js.read_text())
     assert d["fracture_measure"]["tiny"] == r["fracture_measure"]

@@ -40,7 +40,8 @@ def test_reports_read_the_catalogue_spec_not_a_newer_experiment(tmp_path, capsys
     the same variant with other settings (``--set``) stands in only when there is no
     such run, with a warning."""
     from sphbench.catalogue import load_all, resolve
-    from sphbench.report import catalogue_runs, specified_runs
+    from sphbench.report.inputs import specified_runs
+    from sphbench.runs import catalogue_runs
     from sphbench.runner import run_case
 
     spec = tmp_path / "selection_probe.toml"

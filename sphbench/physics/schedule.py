@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..geometry import select
 from .base import Term
 
 
@@ -103,8 +104,6 @@ class Schedule(Term):
             vpres[sc_i, sc_a] = sched_v0[sc_q, sc_a] * sc_f"""
 
     def scene_arrays(self, scene) -> dict:
-        from ..scene import select
-
         case = scene.case
         d = scene.dim
         idx, ks, v0 = [], [], []
@@ -114,7 +113,7 @@ class Schedule(Term):
                 continue
             bi = scene.body_names.index(c.body)
             members = np.flatnonzero(scene.body == bi)
-            pick = members[select(case, c.select, scene.x[members])]
+            pick = members[select(case.spacing, c.select, scene.x[members])]
             f0 = factor(c.schedule, 0.0)
             vel = np.array([np.nan if e is None else float(e) for e in c.velocity])
             for i in pick:

@@ -1,97 +1,141 @@
-"""Report stage: one module per case family, each turning the stored runs of a case,
-as the catalogue specifies it now (catalogue_runs, specified_runs), into
-``reports/<case>.pdf`` and ``reports/<case>.json``.
+"""The report registry: which reports exist, the cases and sweeps each reads, and the pydantic model of its settings.
 
-A report module exposes ``report(case_name, out_dir) -> (pdf_path, json_path)``
-and registers itself in :data:`REPORTS`."""
+A report turns the stored runs of a case (as the catalogue specifies it now: see
+sphbench/runs.py for which stored runs count) into ``reports/<name>.pdf`` and
+``reports/<name>.json``. ``sphbench report NAME`` runs one; ``sphbench report`` with no
+argument runs every registered report that has runs to read (:func:`with_data`).
+
+How to add a report
+-------------------
+Write a module ``sphbench/report/<family>.py`` (for a large family, split the work into
+``<family>_analysis.py`` (one run -> measures), ``<family>_summary.py`` (measures of
+all runs -> the JSON dict) and ``<family>_figures.py`` (one function per PDF page); the
+module itself then only registers and wires them). In it::
+
+    from pydantic import BaseModel, ConfigDict
+
+    from . import register
+    from .common import pdf_pages, write_json
+    from .inputs import catalogue_runs  # or specified_runs / sweep_runs
+
+    class Settings(BaseModel):          # the case's [report] table
+        model_config = ConfigDict(extra="forbid")
+        plate_size: list[float] | None = None
+
+    @register("my_case", settings=Settings)                      # reads runs of my_case
+    # @register("my_summary", settings=Settings, cases=["a"], sweeps=["a_sweep"])
+    def report(name: str, out_dir):
+        runs = catalogue_runs(name)     # variant -> dataset
+        ...
+        return pdf_path, json_path
+
+Nothing else to edit: the registry finds every module of this package. ``cases``
+(default: the report's own name) and ``sweeps`` name the runs it reads, so that a
+report is run by ``sphbench report`` only when one of them has a stored run. Before a
+report runs, the ``[report]`` table of every catalogue variant of those cases is
+validated against ``settings`` (an unknown key or a value of the wrong type is one
+error line naming ``<case>.toml: [variants.V.]report.FIELD``). Shared output helpers
+(JSON-safe values, the PDF, the common end of a page) are in ``report/common.py``.
+"""
 from __future__ import annotations
 
 import importlib
-import json
-import math
+import pkgutil
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
-import numpy as np
+from pydantic import BaseModel, ValidationError
 
-from ..runs import catalogue_runs, case_of, reported as current_runs, specified_runs, sweep_cases, warn_engine  # noqa: F401
+# modules of this package that are helpers, not reports
+_HELPERS = {"common", "inputs"}
 
-# case name -> module (under sphbench.report) that reports it
-REPORTS = {
-    "plate_hole": "plate_hole",
-    # issue 7: speed against error (reads the plate_hole_resolution sweep)
-    "speed_error": "speed_error",
-    # issue 5: non-linear materials
-    "waisted_damage": "damage",
-    "grady_kipp_hole": "damage",
-    "hard_precipitate": "fracture",
-    "fibre_composite": "fracture",
-    "indentation": "indentation",
-    # issue 4: conservation and stability
-    "linear_momentum": "collisions",
-    "angular_momentum": "rotation",
-    "rubber_rings": "rings",
-    # issue 3: contact and friction
-    "wall_bounce": "contact",
-    "penalty_bounce": "contact",
-    "friction": "contact",
-    "rolling": "contact",
-    "sliding_block": "contact",
-    # issue 6: buckling struts
-    "buckling": "buckling",
-}
+
+@dataclass(frozen=True)
+class Entry:
+    """One registered report."""
+
+    name: str
+    run: Callable
+    settings: type[BaseModel]
+    cases: tuple[str, ...]
+    sweeps: tuple[str, ...] = field(default=())
+
+    @property
+    def module(self) -> str:
+        return self.run.__module__
+
+
+_REGISTRY: dict[str, Entry] = {}
+
+
+def register(*names: str, settings: type[BaseModel], cases=None, sweeps=()):
+    """Register ``fn(name, out_dir) -> (pdf, json)`` as the report of each of ``names``.
+    ``cases``: the cases whose runs it reads (default: the report's own name);
+    ``sweeps``: the catalogue sweeps it reads; ``settings``: the model of the
+    ``[report]`` table of those cases."""
+
+    def deco(fn):
+        for n in names:
+            if n in _REGISTRY and _REGISTRY[n].run.__module__ != fn.__module__:
+                raise ValueError(f"report {n!r} registered twice ({_REGISTRY[n].module}, {fn.__module__})")
+            _REGISTRY[n] = Entry(n, fn, settings, (n,) if cases is None else tuple(cases), tuple(sweeps))
+        return fn
+
+    return deco
+
+
+def _discover() -> None:
+    for m in pkgutil.iter_modules(__path__):
+        if m.name not in _HELPERS and not m.name.startswith("_"):
+            importlib.import_module(f"{__name__}.{m.name}")
+
+
+def reports() -> dict[str, Entry]:
+    """Every registered report, by name (in the order of their modules)."""
+    _discover()
+    return dict(_REGISTRY)
+
+
+def validate_settings(entry: Entry) -> None:
+    """Check the ``[report]`` table of every catalogue variant of the cases a report
+    reads against its settings model; a ValueError naming the field otherwise."""
+    from ..catalogue import case_paths, load_all
+
+    known = case_paths()
+    for case in entry.cases:
+        if case not in known:
+            continue
+        for c in load_all(case):
+            try:
+                entry.settings.model_validate(c.report)
+            except ValidationError as e:
+                err = e.errors()[0]
+                where = ".".join(str(p) for p in err["loc"])
+                var = f"variants.{c.variant}." if c.variant else ""
+                raise ValueError(f"{known[case].name}: {var}report.{where}: {err['msg']}") from None
+
+
+def with_data() -> list[str]:
+    """The registered reports with a stored run of a case they read, or a sweep summary."""
+    from .. import store
+    from ..runs import has_runs
+
+    out = []
+    for name, e in reports().items():
+        sweeps = [store.results_root() / "sweeps" / s / "summary.nc" for s in e.sweeps]
+        if has_runs(e.cases) or any(p.exists() for p in sweeps):
+            out.append(name)
+    return out
 
 
 def report_case(name: str, out_dir: Path):
-    if name not in REPORTS:
-        raise ValueError(f"no report for case {name!r} (reports: {', '.join(REPORTS)})")
-    mod = importlib.import_module(f"sphbench.report.{REPORTS[name]}")
+    """Run the report ``name`` into ``out_dir``: (pdf path, json path)."""
+    regs = reports()
+    if name not in regs:
+        raise ValueError(f"no report for case {name!r} (reports: {', '.join(regs)})")
+    entry = regs[name]
+    validate_settings(entry)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    return mod.report(name, out_dir)
-
-
-def clean(obj):
-    """JSON-safe copy: numpy scalars/arrays to Python, non-finite floats to None."""
-    if isinstance(obj, dict):
-        return {str(k): clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return clean(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
-
-
-def write_json(path: Path, data: dict) -> Path:
-    path.write_text(json.dumps(clean(data), indent=2) + "\n")
-    return path
-
-
-def pdf_pages(path: Path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.backends.backend_pdf import PdfPages
-
-    return PdfPages(path)
-
-
-def finish_page(pages, fig, axes, xlabel: str, title: str, fontsize: int = 9) -> None:
-    """The common end of a page of line plots: x label, grid and legend on each axes,
-    a title, tight layout, saved to the PDF and closed."""
-    import matplotlib.pyplot as plt
-
-    for a in np.atleast_1d(axes).ravel():
-        a.set_xlabel(xlabel)
-        a.grid(alpha=0.3)
-        a.legend(fontsize=7)
-    fig.suptitle(title, fontsize=fontsize)
-    fig.tight_layout()
-    pages.savefig(fig)
-    plt.close(fig)
+    return entry.run(name, out_dir)

@@ -75,13 +75,14 @@ out of every fit; the JSON lists it with the reason visible in its fields.
 from __future__ import annotations
 
 import math
-import tomllib
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
-from ..catalogue import resolve_raw
 from ..reference import analytic as an
-from . import pdf_pages, write_json
+from ..runs import case_of
+from . import register
+from .common import pdf_pages, write_json
 
 LOAD_WINDOW = (0.2, 0.7)  # of P_cr: the loads the Southwell fit uses (iterated)
 SEED_WINDOW = (0.02, 0.5)  # of t: the lateral window of the first (seed) Southwell fit
@@ -288,8 +289,6 @@ def critical_load(load, lateral, t, load_window=LOAD_WINDOW, seed_window=SEED_WI
             "r2": res["r2"] if done else nan, "n_fit": res["n_fit"], "iterations": it, "converged": bool(done),
             "cycle": res.get("cycle", 0), "P_cr_threshold": seed["P_cr_threshold"], "selected": sel}
 
-
-from . import case_of  # noqa: E402  (shared by every report)
 
 
 def strut_of(case):
@@ -614,7 +613,8 @@ def collect(name: str) -> dict:
     they are specified now (runs.specified_runs; a run of an older engine only with a
     warning); the latest run of each (role, end, L, spacing, periods, damping, drive)
     wins."""
-    from ..runs import load, matching, specified_cases, warn_engine
+    from ..runs import load, matching, warn_engine
+    from .inputs import specified_cases
 
     res = {}
     runs = {}
@@ -758,6 +758,17 @@ def summarise(res: dict) -> dict:
     return out
 
 
+class Settings(BaseModel):
+    """The [report] table of buckling: what a run is for (role), the end condition, clamp rows, the ramp."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    role: str | None = None
+    end: str | None = None
+    clamp_rows: int | None = None
+    periods: float | None = None
+    drive: str | None = None
+
+@register("buckling", settings=Settings, sweeps=("slenderness", "slenderness_t8", "slenderness_rate", "slenderness_wendland", "bending"))
 def report(name: str, out_dir):
     res = collect(name)
     summ = summarise(res)

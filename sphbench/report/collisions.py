@@ -22,7 +22,7 @@ with " no-art-stress" after the mode for runs without artificial stress):
                             total momentum (all axes); momentum_drift_steps the same
                             from the per-step diagnostics when the run holds one collision
     energy_max_over_initial (KE + SE) max over the run / KE(0), single-collision runs;
-                            energy_made: it exceeded 1 + stability.ENERGY_GROWTH (energy
+                            energy_made: it exceeded 1 + limits.ENERGY_GROWTH (energy
                             made from nothing: the run is numerically unstable even where
                             the balls parted cleanly)
     min_gap_end             closest A-B particle distance at the last frame
@@ -38,13 +38,15 @@ Top level: ``max_momentum_drift`` (the largest momentum_drift over all runs) and
 from __future__ import annotations
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
 from .. import measures
+from ..limits import ENERGY_GROWTH
 from ..reference.analytic import elastic_collision_1d
-from . import current_runs, pdf_pages, warn_engine, write_json
+from ..runs import case_of, reported as current_runs, warn_engine
+from . import register
+from .common import pdf_pages, write_json
 
-
-from . import case_of as _case_of  # noqa: E402  (shared by every report)
 
 
 def _pieces(x, cutoff):
@@ -81,7 +83,7 @@ def collisions_of(case) -> list[tuple[int, int, str]]:
 
 
 def analyse(ds) -> list[dict]:
-    case = _case_of(ds)
+    case = case_of(ds)
     c_ref = float(case.report.get("sound_speed", case.bodies[0].material.sound_speed))
     cutoff = 2.0 * case.h
     x = ds.position.values
@@ -166,8 +168,6 @@ def analyse(ds) -> list[dict]:
             rec["energy_end_over_initial"] = float(E[-1] / ke0) if len(E) else None
             # energy made from nothing (the stability suite's limit): the collision may
             # still have separated cleanly, but its velocities are not to be trusted
-            from ..stability import ENERGY_GROWTH
-
             rec["energy_made"] = bool(rec["energy_max_over_initial"] is not None
                                       and rec["energy_max_over_initial"] > 1.0 + ENERGY_GROWTH)
             rec["momentum_drift"] = max(rec["momentum_drift"], rec["momentum_drift_steps"])
@@ -215,6 +215,13 @@ def collect(name: str) -> list[dict]:
     return sorted(best.values(), key=lambda r: (r["mode"], -r["u_over_c"], -r["mass_ratio"]))
 
 
+class Settings(BaseModel):
+    """The [report] table of linear_momentum: the sound speed the speeds are given in multiples of."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    sound_speed: float | None = None
+
+@register("linear_momentum", settings=Settings, sweeps=("mass_ratio",))
 def report(name: str, out_dir):
     import matplotlib.pyplot as plt
 

@@ -34,17 +34,18 @@ sliding slab (``analyse_slide`` with no spin)
 from __future__ import annotations
 
 import math
-import tomllib
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
-from ..catalogue import resolve, resolve_raw, spec_dict
-from . import catalogue_runs, pdf_pages, specified_runs, write_json
+from ..catalogue import resolve, spec_dict
+from ..runs import case_of, catalogue_runs
+from . import register
+from .common import pdf_pages, write_json
+from .inputs import specified_runs
 
 
 # ---------------------------------------------------------------- helpers
-from . import case_of  # noqa: E402  (shared by every report)
-
 
 def _runs(name):
     """Runs of the case's catalogue variants and of its sweeps' points, as specified
@@ -588,6 +589,22 @@ def report_sliding(name: str, out_dir):
     return pdf, js
 
 
+class Settings(BaseModel):
+    """The [report] table of the contact cases: which report family, the bodies, the axis, the gravity."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    family: str | None = None
+    slider: str | None = None
+    surface: str | None = None
+    wall: str | None = None
+    ball: str | None = None
+    axis: int | None = None
+    g: float | None = None
+
+@register("wall_bounce", "rolling", settings=Settings)
+@register("penalty_bounce", settings=Settings, sweeps=("penalty_bounce_resolution",))
+@register("friction", settings=Settings, sweeps=("friction",))
+@register("sliding_block", settings=Settings, sweeps=("sliding_block",))
 def report(name: str, out_dir):
     if name in ("wall_bounce", "penalty_bounce"):
         return report_bounce(name, out_dir)

@@ -35,24 +35,21 @@ same keys for the ramped 3-row grips, variants ramped_seed_K, under ``ramped``):
 """
 from __future__ import annotations
 
-import tomllib
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
-from ..catalogue import resolve_raw
-from . import pdf_pages, write_json
+from ..runs import case_of, catalogue_runs
+from . import register
+from .common import pdf_pages, write_json
 
 DAMAGED = 0.5
 FULL = 0.99
 
 
-from . import case_of as _case_of  # noqa: E402  (shared by every report)
-
 
 def _latest_by_variant(name):
     """variant -> the run of the catalogue's spec (report.catalogue_runs)."""
-    from . import catalogue_runs
-
     out = catalogue_runs(name)
     if not out:
         raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
@@ -109,7 +106,7 @@ def _force_at(ds, col):
 
 # ---------------------------------------------------------------- waisted bar
 def analyse_waisted(ds) -> dict:
-    case = _case_of(ds)
+    case = case_of(ds)
     out = common(ds)
     D = ds["damage"].values
     x0 = ds.position.values[0]
@@ -154,7 +151,7 @@ def analyse_waisted(ds) -> dict:
 
 # ---------------------------------------------------------------- Grady-Kipp plate
 def analyse_gk(ds) -> dict:
-    case = _case_of(ds)
+    case = case_of(ds)
     out = common(ds)
     rep = case.report
     xc, yc = rep.get("hole_centre", [40.0, 40.0])
@@ -207,7 +204,7 @@ def report_waisted(name, out_dir):
     runs = _latest_by_variant(name)
     results = {v: analyse_waisted(ds) for v, ds in runs.items()}
     some = next(iter(runs.values()))
-    main = _case_of(some).report.get("main_variant", "ramped")
+    main = case_of(some).report.get("main_variant", "ramped")
     main_key = main if main in results else sorted(results)[0]
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
@@ -341,6 +338,18 @@ def report_gk(name, out_dir):
     return pdf, js
 
 
+class Settings(BaseModel):
+    """The [report] table of waisted_damage and grady_kipp_hole: geometry and the variant the summary leads with."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    main_variant: str | None = None
+    hole_centre: list[float] | None = None
+    hole_radius: float | None = None
+    plate_size: list[float] | None = None
+    bar_width: float | None = None
+    waist_x: float | None = None
+
+@register("waisted_damage", "grady_kipp_hole", settings=Settings)
 def report(name: str, out_dir):
     if name == "grady_kipp_hole":
         return report_gk(name, out_dir)

@@ -36,19 +36,18 @@ Measures (from the stored frames; positions at t = 0 define the bonds):
 """
 from __future__ import annotations
 
-import tomllib
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
-from ..catalogue import resolve_raw
-from . import pdf_pages, write_json
+from ..runs import case_of, catalogue_runs
+from . import register
+from .common import pdf_pages, write_json
 
 BOND_RADIUS = 1.5  # spacings
 NOTCH_REACH = 3.0  # spacings
 RENUCLEATION_REACH = 10.0  # spacings beyond the fibre's far face
 
-
-from . import case_of as _case_of  # noqa: E402  (shared by every report)
 
 
 def bonds(x0: np.ndarray, spacing: float) -> np.ndarray:
@@ -115,7 +114,7 @@ def crack_state(x0, pos_f, pairs, length, tip, spacing):
 
 
 def analyse(ds) -> dict:
-    case = _case_of(ds)
+    case = case_of(ds)
     rep = case.report
     sp = case.spacing
     length = float(rep.get("broken_length", 2.0 * case.h))
@@ -231,17 +230,27 @@ def analyse(ds) -> dict:
     return out
 
 
+class Settings(BaseModel):
+    """The [report] table of hard_precipitate and fibre_composite: notch tip, plate, obstacle bodies, crack rules."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    notch_tip: list[float] | None = None
+    plate_size: list[float] | None = None
+    obstacles: list[str] | None = None
+    renucleation: bool | None = None
+    broken_length: float | None = None
+    main_variant: str | None = None
+
+@register("hard_precipitate", "fibre_composite", settings=Settings)
 def report(name: str, out_dir):
     import matplotlib.pyplot as plt
-
-    from . import catalogue_runs
 
     runs = catalogue_runs(name)
     if not runs:
         raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
     results = {v: analyse(ds) for v, ds in runs.items()}
     some = next(iter(runs.values()))
-    main = _case_of(some).report.get("main_variant")
+    main = case_of(some).report.get("main_variant")
     main_key = main if main in results else sorted(results)[0]
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:

@@ -58,22 +58,21 @@ Definitions (per variant; ``indentation.json`` holds one object per variant name
 from __future__ import annotations
 
 import math
-import tomllib
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
-from ..catalogue import resolve_raw
 from ..physics.plasticity import von_mises
 from ..physics.schedule import displacement
 from ..reference.analytic import wedge_contact_load
-from . import pdf_pages, write_json
+from ..runs import case_of, catalogue_runs
+from . import register
+from .common import pdf_pages, write_json
 
 
 _trap = getattr(np, "trapezoid", None) or np.trapz
 CONTACT_DISTANCE = 1.05  # spacings: block particles this close to the indenter are in contact
 
-
-from . import case_of as _case_of  # noqa: E402  (shared by every report)
 
 
 def smooth(y: np.ndarray, frac: float = 0.01) -> np.ndarray:
@@ -87,7 +86,7 @@ def smooth(y: np.ndarray, frac: float = 0.01) -> np.ndarray:
 
 
 def analyse(ds) -> dict:
-    case = _case_of(ds)
+    case = case_of(ds)
     rep = case.report
     ind_name = rep.get("indenter", "indenter")
     blk_name = rep.get("block", "block")
@@ -250,10 +249,18 @@ def turn_time(sched):
     return None
 
 
+class Settings(BaseModel):
+    """The [report] table of indentation: the indenter and block bodies, the wedge half angle and apex."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    indenter: str | None = None
+    block: str | None = None
+    half_angle_deg: float | None = None
+    apex_x: float | None = None
+
+@register("indentation", settings=Settings)
 def report(name: str, out_dir):
     import matplotlib.pyplot as plt
-
-    from . import catalogue_runs
 
     runs = catalogue_runs(name)
     if not runs:

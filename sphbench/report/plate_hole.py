@@ -30,20 +30,19 @@ small-strain FEM model.
 from __future__ import annotations
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
-from .. import store
-from ..catalogue import resolve_raw
 from ..reference.analytic import heywood_kt, kirsch_centreline
 from ..reference.fem_plate import plate_hole_fem
-from . import catalogue_runs, pdf_pages, write_json
+from ..runs import case_of, catalogue_runs
+from . import register
+from .common import pdf_pages, write_json
 
-
-from . import case_of as _case_of  # noqa: E402  (shared by every report)
 
 
 def analyse(ds) -> dict:
     """Profile measures of one plate-hole run (see module doc)."""
-    case = _case_of(ds)
+    case = case_of(ds)
     rep = case.report
     xc, yc = rep.get("hole_centre", [40.0, 40.0])
     R = float(rep.get("hole_radius", 10.0))
@@ -128,6 +127,16 @@ def analyse(ds) -> dict:
     }
 
 
+class Settings(BaseModel):
+    """The [report] table of plate_hole: the hole and plate (length units) and the averaged end fraction."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    hole_centre: list[float] | None = None
+    hole_radius: float | None = None
+    plate_size: list[float] | None = None
+    average_last_fraction: float | None = None
+
+@register("plate_hole", settings=Settings)
 def report(name: str, out_dir):
     import matplotlib.pyplot as plt
 

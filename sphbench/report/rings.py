@@ -24,17 +24,18 @@ keys ``fracture_measure`` and ``fractured`` also at the top level, by variant):
 from __future__ import annotations
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
 from .. import measures
-from ..catalogue import resolve_raw
-from . import finish_page, pdf_pages, write_json
+from ..runs import case_of, catalogue_runs, reported as current_runs
+from . import register
+from .common import finish_page, pdf_pages, write_json
+from .inputs import sweep_cases
 
-
-from . import case_of as _case_of  # noqa: E402  (shared by every report)
 
 
 def analyse(ds) -> dict:
-    case = _case_of(ds)
+    case = case_of(ds)
     x = ds.position.values
     body = ds.body.values
     t = ds.time.values
@@ -96,11 +97,9 @@ def _snap_frames(r):
 def stress_sweep(name: str) -> dict:
     """The points of the case's sweeps that vary the artificial stress (sweeps/
     rings_stress.toml), analysed: variant -> lists over eps, sorted."""
-    from . import current_runs, sweep_cases
-
     rows = {}
     for ds in current_runs(sweep_cases(name)).values():
-        a = _case_of(ds).physics.artificial_stress
+        a = case_of(ds).physics.artificial_stress
         if a is None:
             continue
         r = analyse(ds)
@@ -116,10 +115,14 @@ def stress_sweep(name: str) -> dict:
     return out
 
 
+class Settings(BaseModel):
+    """rubber_rings has no [report] settings."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+@register("rubber_rings", settings=Settings, sweeps=("rings_stress",))
 def report(name: str, out_dir):
     import matplotlib.pyplot as plt
-
-    from . import catalogue_runs
 
     by_var = catalogue_runs(name)
     if not by_var:

@@ -33,18 +33,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
 from .. import measures
-from ..catalogue import resolve_raw
 from ..reference.analytic import fit_rotation_dissipation
-from . import pdf_pages, write_json
+from ..runs import case_of, reported as current_runs
+from . import register
+from .common import pdf_pages, write_json
 
-
-from . import case_of as _case_of  # noqa: E402  (shared by every report)
 
 
 def analyse(ds) -> dict:
-    case = _case_of(ds)
+    case = case_of(ds)
     rep = case.report
     turn = float(rep.get("turn_degrees", 360.0))
     thr = float(rep.get("l_threshold", 0.9))
@@ -136,11 +136,20 @@ def _latest_by_variant(name):
     """The run of each catalogue variant as specified now that ran to its end or
     stopped unstable (collisions.current_runs)."""
     from ..catalogue import load_all
-    from . import current_runs
 
     return {ds.attrs.get("variant") or "base": ds for ds in current_runs(load_all(name)).values()}
 
 
+class Settings(BaseModel):
+    """The [report] table of angular_momentum: one turn, the L threshold, the fit range, the thesis figure."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    turn_degrees: float | None = None
+    l_threshold: float | None = None
+    fit_degrees: float | None = None
+    thesis_dissipation: float | None = None
+
+@register("angular_momentum", settings=Settings)
 def report(name: str, out_dir):
     import matplotlib.pyplot as plt
 

@@ -29,8 +29,11 @@ ratio against wall time and particle count. ``speed_error.json``:
 from __future__ import annotations
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict
 
-from . import pdf_pages, write_json
+from . import register
+from .common import pdf_pages, write_json
+from .inputs import sweep_runs
 
 SWEEP = "plate_hole_resolution"
 DYNAMIC = "penalty_bounce_resolution"
@@ -38,9 +41,7 @@ DYNAMIC = "penalty_bounce_resolution"
 
 def _sweep_runs(sweep: str) -> list:
     """(point name, dataset) for every point of the sweep whose run as the catalogue
-    specifies it now (runs.sweep_runs) is complete, in the sweep's order."""
-    from ..runs import sweep_runs
-
+    specifies it now (inputs.sweep_runs) is complete, in the sweep's order."""
     return [(n, ds) for n, ds in sweep_runs(sweep) if ds.attrs.get("status") == "complete"]
 
 
@@ -124,6 +125,12 @@ def _columns(points, keys, orders=()) -> dict:
     return out
 
 
+class Settings(BaseModel):
+    """speed_error reads sweeps only: no [report] settings."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+@register("speed_error", settings=Settings, cases=(), sweeps=("plate_hole_resolution", "penalty_bounce_resolution"))
 def report(name, out_dir):
     import matplotlib.pyplot as plt
 

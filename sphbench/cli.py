@@ -17,16 +17,47 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
 
 
 def fail(msg: str, code: int = 2):
-    typer.echo(f"error: {msg}", err=True)
+    for line in str(msg).splitlines() or [""]:
+        typer.echo(f"error: {line}", err=True)
     raise typer.Exit(code)
 
 
-def _cases(case: str, variant, set_, spec):
+def _cases(case: str, variant, set_, spec, allow_large: bool | None = False):
+    """The resolved cases; each checked against the machine's memory unless allow_large
+    (None: not checked, for commands that allocate nothing)."""
+    from .catalogue import source_name
+    from .sizes import check
+
+    name = str(spec) if spec else case
     try:
         overrides = parse_set(set_ or [])
-        return load_all(str(spec) if spec else case, variant, overrides)
+        cases = load_all(name, variant, overrides)
+        if allow_large is not None:
+            source = source_name(find_case(name), name)
+            for c in cases:
+                check(c, source, allow_large)
+        return cases
     except (SpecError, ValueError) as e:
         fail(str(e))
+
+
+def _count(option: str, value, lo: int = 1, hi: int | None = None):
+    """A CLI count within [lo, hi], or a one-line error naming the option."""
+    if value is not None and not (lo <= value <= (hi if hi is not None else value)):
+        fail(f"{option}: must be {'between ' + str(lo) + ' and ' + str(hi) if hi is not None else '>= ' + str(lo)}"
+             f" (got {value})")
+    return value
+
+
+def _threads(value):
+    """--threads within 1 .. the cores numba was started with."""
+    import numba
+
+    return _count("--threads", value, 1, numba.config.NUMBA_NUM_THREADS)
+
+
+ALLOW_LARGE = typer.Option(False, "--allow-large", help="run a case above the memory this machine has "
+                           "available or with more than sizes.MAX_STEPS steps (see `sphbench show`)")
 
 
 def version_callback(value: bool):
@@ -55,33 +86,49 @@ def list_cases():
 def show(case: str = typer.Argument(..., help="case name or path to a TOML file"),
          variant: Optional[str] = typer.Option(None, "--variant", help="show one variant"),
          set_: Optional[List[str]] = typer.Option(None, "--set", help="override key=value (dotted keys)")):
-    """Print the resolved spec (defaults filled in, variant and overrides applied) as TOML."""
-    for c in _cases(case, variant, set_, None):
-        from .scene import build_scene
+    """Print the resolved spec (defaults filled in, variant and overrides applied) as TOML,
+    after a comment line with its particle, step and memory estimate (sphbench/sizes.py)."""
+    from .sizes import estimate
 
+    for c in _cases(case, variant, set_, None, allow_large=None):
         typer.echo(f"# variant: {c.variant or 'base'}")
+        try:
+            typer.echo(f"# estimate: {estimate(c).line()}")
+        except SpecError as e:
+            typer.echo(f"# estimate: {e}")
         typer.echo(spec_toml(c))
 
 
 @app.command()
-def validate(paths: Optional[List[str]] = typer.Argument(None, help="TOML files or case names (default: whole catalogue)")):
-    """Validate case specs; one line per problem, non-zero exit if any is bad."""
+def validate(paths: Optional[List[str]] = typer.Argument(None, help="TOML files or case names (default: whole catalogue)"),
+             allow_large: bool = ALLOW_LARGE):
+    """Validate case specs (and build their particles); one line per problem, each naming
+    its file; non-zero exit if any is bad."""
+    from .catalogue import source_name
+    from .sizes import check
+
     items = paths or [str(p) for p in case_paths().values()]
     bad = 0
     for item in items:
+        source = item
         try:
+            source = source_name(find_case(item), item)
             cases = load_all(item)
             from .scene import build_scene
 
             counts = []
             for c in cases:
-                sc = build_scene(c)
+                check(c, source, allow_large)
+                try:
+                    sc = build_scene(c)
+                except ValueError as e:  # a scene-level problem: name the file (and the variant)
+                    raise SpecError(f"{source}: {f'variants.{c.variant}: ' if c.variant else ''}{e}") from None
                 counts.append(sc.n)
             typer.echo(f"ok    {item}: {len(cases)} variant(s), {', '.join(map(str, counts))} particles")
         except (SpecError, ValueError) as e:
             bad += 1
             for line in str(e).splitlines():
-                typer.echo(f"error {line}", err=True)
+                typer.echo(f"error {line if line.startswith(source + ':') else source + ': ' + line}", err=True)
     if bad:
         raise typer.Exit(1)
 
@@ -94,14 +141,18 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
         force: bool = typer.Option(False, "--force", help="run again even if a complete run with this spec exists"),
         threads: Optional[int] = typer.Option(None, "--threads", help="numba threads (default: all cores)"),
         quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
+        allow_large: bool = ALLOW_LARGE,
         resume: bool = typer.Option(False, "--resume", help="continue an interrupted run (Ctrl-C, SIGTERM or a "
                                     "kill after a checkpoint) from its last checkpoint; the result equals an "
                                     "uninterrupted run bit for bit")):
-    """Run every variant of a case (or one); each is stored as results/<case>/<run-id>/run.nc."""
+    """Run every variant of a case (or one); each is stored as results/<case>/<run-id>/run.nc.
+    Exit 0 when every variant ends as it should: complete, or unstable for a variant that
+    demonstrates a failure (expect = "unstable"); 1 otherwise."""
     from .runner import set_threads
     from .store import StoreError
 
-    cases = _cases(case, variant, set_, spec)
+    _threads(threads)
+    cases = _cases(case, variant, set_, spec, allow_large)
     set_threads(threads)
     from .scene import build_scene
 
@@ -111,7 +162,7 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
         try:
             n = build_scene(c).n
         except ValueError as e:
-            fail(str(e))
+            fail(f"{c.name}{f' variants.{c.variant}' if c.variant else ''}: {e}")
         typer.echo(f"{label}: {n} particles", err=True)
         try:
             out = _run_with_progress(c, label, force, quiet, resume)
@@ -119,6 +170,9 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
             fail(str(e))
         if out.reused:
             typer.echo(f"{label}: complete run with the same spec exists: {out.path} (use --force to rerun)")
+            if c.expect == "unstable":
+                typer.echo(f"{label}: expected to go unstable, but its run is complete", err=True)
+                rc = 1
             continue
         res = out.result
         typer.echo(f"{label}: {res.status}, {res.particles} particles, {res.steps} steps, "
@@ -128,8 +182,13 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
             typer.echo(f"{label}: {res.message}", err=True)
         if res.status == "interrupted":  # stopped by a signal: the remaining variants are not run
             raise typer.Exit(1)
-        if res.status != "complete":
+        want = c.expect or "complete"
+        if res.status != want:
             rc = 1
+            if want != "complete":
+                typer.echo(f"{label}: expected to end {want}, but it ended {res.status}", err=True)
+        elif want != "complete":
+            typer.echo(f"{label}: {res.status} as expected (this variant demonstrates the failure)", err=True)
     raise typer.Exit(rc)
 
 
@@ -160,13 +219,25 @@ def sweep(name: str = typer.Argument(..., help="sweep name (catalogue/sweeps/NAM
           force: bool = typer.Option(False, "--force", help="rerun points that already have a complete run"),
           dry_run: bool = typer.Option(False, "--dry-run", help="validate and list the points, run nothing"),
           points: Optional[List[str]] = typer.Option(None, "--points", help="run only the points whose name "
-                                                      "matches this glob (repeatable); all are still validated")):
-    """Run a sweep: every point validated first, then run in parallel local processes."""
-    from .sweep import expand, run_sweep
+                                                      "matches this glob (repeatable); all are still validated"),
+          allow_large: bool = ALLOW_LARGE,
+          scheduler: Optional[str] = typer.Option(None, "--scheduler", help="run the points on the Dask cluster "
+                                                  "whose scheduler is at this address (tcp://HOST:PORT); results "
+                                                  "come back and are stored here (needs the dask extra)"),
+          dask: bool = typer.Option(False, "--dask", help="run the points on a local Dask cluster of --jobs "
+                                    "single-thread worker processes (needs the dask extra)"),
+          threads: Optional[int] = typer.Option(None, "--threads", help="numba threads per point (default: "
+                                                "cores / jobs locally, 1 on Dask workers)")):
+    """Run a sweep: every point validated first, then run in parallel local processes, or on a
+    Dask cluster (--scheduler, --dask) with the results stored here exactly as local runs are.
+    Exit 1 when any point failed (each with its reason), 0 when all ended as they should."""
+    from .sweep import dask_executor, expand, run_sweep
 
+    _count("--jobs", jobs)
+    failed: list = []
     try:
         if dry_run:
-            raw, pts = expand(name, set_)
+            raw, pts = expand(name, set_, allow_large)
             if points:
                 from fnmatch import fnmatchcase
 
@@ -174,10 +245,25 @@ def sweep(name: str = typer.Argument(..., help="sweep name (catalogue/sweeps/NAM
             for p in pts:
                 typer.echo(f"{p.name}: {p.case.name}/{p.case.variant or 'base'} {p.params}")
             return
-        path = run_sweep(name, jobs=jobs, force=force, extra_set=set_, echo=typer.echo, only=points)
+        if scheduler or dask:
+            if scheduler and dask:
+                fail("--scheduler and --dask: give one (--dask starts a local cluster)")
+            _count("--threads", threads)
+            with dask_executor(scheduler, jobs) as ex:
+                path = run_sweep(name, jobs=jobs, force=force, extra_set=set_, echo=typer.echo, only=points,
+                                 failed=failed, allow_large=allow_large, executor=ex, ship=True, threads=threads or 1)
+        else:
+            _count("--threads", threads)
+            path = run_sweep(name, jobs=jobs, force=force, extra_set=set_, echo=typer.echo, only=points, failed=failed,
+                             allow_large=allow_large, threads=threads)
     except (SpecError, ValueError) as e:
         fail(str(e))
+    except (ImportError, OSError, TimeoutError) as e:  # no dask extra, or no scheduler at that address
+        fail(f"--scheduler: {e}" if scheduler else str(e))
     typer.echo(f"sweep {name}: summary -> {path}")
+    if failed:
+        fail("\n".join([f"sweep {name}: {len(failed)} point(s) failed"]
+                       + [f"sweep {name}, point {n}: {st}: {msg or 'no message'}" for n, st, msg in failed]), 1)
 
 
 @app.command()
@@ -213,13 +299,17 @@ def bench(case: str = typer.Argument("plate_hole"),
           repeats: int = typer.Option(5, "--repeats", help="timed repeats (median reported)"),
           threads: Optional[int] = typer.Option(None, "--threads"),
           set_: Optional[List[str]] = typer.Option(None, "--set", help="override key=value"),
-          as_json: bool = typer.Option(False, "--json", help="print the measurements as JSON")):
+          as_json: bool = typer.Option(False, "--json", help="print the measurements as JSON"),
+          allow_large: bool = ALLOW_LARGE):
     """Time a case after compilation: particle-steps/s, pairs/s, compile time, phase split."""
     from .bench import bench_case
     from .runner import set_threads
 
+    _count("--steps", steps)
+    _count("--repeats", repeats)
+    _threads(threads)
     set_threads(threads)
-    c = _cases(case, variant, set_, None)[0]
+    c = _cases(case, variant, set_, None, allow_large)[0]
     res = bench_case(c, steps=steps, repeats=repeats)
     from . import store
     from .bench import save
@@ -255,6 +345,7 @@ def stability(cases: Optional[List[str]] = typer.Argument(None, help="suite case
     for c in cases or []:
         if c not in known:
             fail(f"stability: unknown suite case {c!r} (known: {', '.join(known)})")
+    _threads(threads)
     set_threads(threads)
     try:
         rows = run_suite(cases, force=force, echo=None if as_json else (lambda m: typer.echo(m, err=True)))

@@ -26,6 +26,7 @@ import itertools
 import os
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,7 +47,14 @@ class Point:
 
 
 def sweep_paths() -> dict[str, Path]:
-    return {p.stem: p for p in sorted(SWEEPS.glob("*.toml"))}
+    """Sweep files by name: ``sweeps/*.toml`` of the user catalogues
+    (catalogue.user_catalogues, first wins), then of the built-in catalogue (SWEEPS)."""
+    from .catalogue import user_catalogues
+
+    out = {p.stem: p for p in sorted(SWEEPS.glob("*.toml"))}
+    for d in reversed(user_catalogues()):
+        out.update({p.stem: p for p in sorted((d / "sweeps").glob("*.toml"))})
+    return dict(sorted(out.items()))
 
 
 def _nest(flat: dict) -> dict:
@@ -59,7 +67,7 @@ def _lit(v) -> str:
     return _toml_value(v)
 
 
-def expand(name: str, extra_set: list[str] | None = None) -> tuple[dict, list[Point]]:
+def expand(name: str, extra_set: list[str] | None = None, allow_large: bool = False) -> tuple[dict, list[Point]]:
     """Read a sweep and resolve + validate every point (raises SpecError on the
     first bad point, naming it)."""
     paths = sweep_paths()
@@ -95,6 +103,7 @@ def expand(name: str, extra_set: list[str] | None = None) -> tuple[dict, list[Po
     out = []
     from .catalogue import merge
     from .scene import build_scene
+    from .sizes import check as check_size
 
     for label, flat in points:
         # "variant" (a grid key or a point's key) picks the base variant of a point
@@ -102,6 +111,7 @@ def expand(name: str, extra_set: list[str] | None = None) -> tuple[dict, list[Po
         ov = merge(_nest({k: v for k, v in flat.items() if k != "variant"}), extra, "")
         try:
             case = resolve_raw(base, base_path.name, variant, ov)
+            check_size(case, base_path.name, allow_large)
             build_scene(case)
         except (SpecError, ValueError) as e:
             raise SpecError(f"sweep {name}, point {label}: {e}") from None
@@ -109,14 +119,17 @@ def expand(name: str, extra_set: list[str] | None = None) -> tuple[dict, list[Po
     return raw, out
 
 
-def _run_point(case_json: str, threads: int, force: bool, sweep: str = "", point: str = ""):
+def _run_point(case, threads: int, force: bool, sweep: str = "", point: str = ""):
+    """Run one point in a worker process. ``case`` is the validated Case itself (pickled
+    on the way, so every value arrives as it was), or its JSON."""
     import numba
 
     from .runner import run_case
     from .spec import Case
 
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    case = Case.model_validate_json(case_json)
+    if not isinstance(case, Case):
+        case = Case.model_validate_json(case)
     t0 = time.perf_counter()
     res = run_case(case, force=force, extra_attrs={"sweep": sweep, "sweep_point": point})
     if res.reused:
@@ -126,9 +139,105 @@ def _run_point(case_json: str, threads: int, force: bool, sweep: str = "", point
             "message": r.message, "elapsed": time.perf_counter() - t0}
 
 
+def _run_point_shipped(case, threads: int, sweep: str = "", point: str = ""):
+    """Run one point on a worker that need not share a filesystem with the caller: the run
+    goes into a scratch folder, and its files come back as bytes (``files``) with the
+    folder they belong in (``relpath``, ``<case>/<run-id>``), for store_shipped."""
+    import tempfile
+
+    import numba
+
+    from .integrate import Simulation
+    from .runner import run_id
+
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="sphbench-point-") as tmp:
+        out = Path(tmp) / case.name / run_id(case)
+        r = Simulation(case).run(out, extra_attrs={"sweep": sweep, "sweep_point": point})
+        files = {f.name: f.read_bytes() for f in (out / "spec.toml", out / "run.nc") if f.is_file()}
+    return {"status": r.status, "path": "", "steps": r.steps, "wall_seconds": r.wall_seconds, "message": r.message,
+            "elapsed": time.perf_counter() - t0, "relpath": f"{case.name}/{run_id(case)}", "files": files}
+
+
+def store_shipped(r: dict) -> dict:
+    """Write the files of a shipped point into this machine's results folder, at the path
+    a local run would have (``results/<case>/<run-id>/``), each through a temporary file
+    and a rename. A run that did not complete does not replace a stored one: it goes
+    beside it as ``run.rerun.nc``. Returns the row without the bytes, ``path`` set."""
+    from . import store
+
+    r = dict(r)
+    files = r.pop("files", None) or {}
+    rel = r.pop("relpath", "")
+    if "run.nc" not in files:
+        return r
+    dest = store.results_root() / rel
+    dest.mkdir(parents=True, exist_ok=True)
+    names = {"spec.toml": "spec.toml", "run.nc": "run.nc"}
+    if (dest / "run.nc").exists() and r["status"] != "complete":
+        names = {"run.nc": "run.rerun.nc"}  # same run id, so the same spec.toml
+    for key in ("spec.toml", "run.nc"):  # run.nc last: its presence marks a stored run
+        if key in files and key in names:
+            target = dest / names[key]
+            tmp = target.with_name(target.name + f".tmp{os.getpid()}")
+            with open(tmp, "wb") as f:
+                f.write(files[key])
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, target)
+    r["path"] = str(dest / names["run.nc"])
+    return r
+
+
+@contextmanager
+def dask_executor(scheduler: str | None = None, workers: int | None = None):
+    """A ``concurrent.futures`` executor on a Dask distributed cluster (the ``dask`` extra):
+    the running scheduler at ``scheduler`` (``tcp://HOST:PORT``), or, when None, a local
+    cluster of ``workers`` processes (default: the cores) of one thread each, started here
+    and closed on exit. Use it with ``run_sweep(..., executor=ex, ship=True)``."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ImportError("the Dask scheduler needs the dask extra: pip install 'sphbench[dask]'") from None
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler, timeout="30s")
+    try:
+        ex = client.get_executor(pure=False)
+        n = len(client.scheduler_info().get("workers", {}))
+        ex.description = f"Dask scheduler {client.scheduler.address} ({n} workers)"
+        yield ex
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def point_failed(case: Case, status: str) -> bool:
+    """Whether a point's outcome is a failure: not complete (or reused), unless it ended as
+    its case expects (expect = "unstable")."""
+    return status not in ("complete", "reused") and status != case.expect
+
+
 def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set=None,
-              executor: Executor | None = None, echo=print, only: list[str] | None = None) -> Path:
-    raw, points = expand(name, extra_set)
+              executor: Executor | None = None, echo=print, only: list[str] | None = None,
+              failed: list | None = None, allow_large: bool = False, ship: bool = False,
+              threads: int | None = None) -> Path:
+    """Run the points (all, or those matching ``only``) and write the summary; the points that
+    failed (point_failed) are appended to ``failed`` as (name, status, message).
+
+    ``executor``: any ``concurrent.futures.Executor`` (default: a local process pool of
+    ``jobs`` processes); a Dask cluster's is ``dask_executor``. ``ship``: the workers may
+    not share this machine's filesystem: reuse of complete points is decided here, each
+    point runs in a scratch folder on its worker and its files come back and are stored
+    here (store_shipped), at the paths a local run uses. ``threads``: numba threads per
+    point (default: the cores over ``jobs``)."""
+    raw, points = expand(name, extra_set, allow_large)
     every = points
     if only:  # run a subset of the (all validated) points: names matching any glob pattern
         from fnmatch import fnmatchcase
@@ -139,23 +248,43 @@ def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set
     ncpu = os.cpu_count() or 1
     jobs = jobs or raw.get("jobs") or ncpu
     jobs = max(1, min(jobs, len(points)))
-    threads = max(1, ncpu // jobs)
-    echo(f"sweep {name}: {len(points)} points validated; {jobs} processes x {threads} threads")
+    threads = threads or max(1, ncpu // jobs)
+    where = f"{jobs} processes" if executor is None else getattr(executor, "description", type(executor).__name__)
+    echo(f"sweep {name}: {len(points)} points validated; {where} x {threads} threads")
     own = executor is None
     ex = executor or ProcessPoolExecutor(max_workers=jobs)
     results = {}
     try:
-        futs = {ex.submit(_run_point, p.case.model_dump_json(), threads, force, name, p.name): p for p in points}
+        if ship:
+            from .runner import existing
+
+            for p in points:  # reuse is decided where the results are stored
+                q = None if force else existing(p.case)
+                if q is not None:
+                    results[p.name] = {"status": "reused", "path": str(q), "steps": -1, "wall_seconds": 0.0,
+                                       "message": ""}
+                    echo(f"  {p.name}: reused (0.0 s) {q}")
+            futs = {ex.submit(_run_point_shipped, p.case, threads, name, p.name): p
+                    for p in points if p.name not in results}
+        else:
+            futs = {ex.submit(_run_point, p.case, threads, force, name, p.name): p for p in points}
         from concurrent.futures import as_completed
 
         for f in as_completed(futs):
             p = futs[f]
             try:
                 r = f.result()
+                if ship:
+                    r = store_shipped(r)
             except Exception as e:  # keep the other points going; record the failure
-                r = {"status": "failed", "path": "", "steps": -1, "wall_seconds": 0.0, "message": f"{type(e).__name__}: {e}"}
+                r = {"status": "failed", "path": "", "steps": -1, "wall_seconds": 0.0,
+                     "message": f"{type(e).__name__}: {e}".replace("\n", " ")}
             results[p.name] = r
-            echo(f"  {p.name}: {r['status']} ({r['wall_seconds']:.1f} s) {r['path']}")
+            bad = point_failed(p.case, r["status"])
+            echo(f"  {p.name}: {r['status']} ({r['wall_seconds']:.1f} s) {r['path']}"
+                 + (f": {r['message']}" if r["message"] and r["status"] not in ("complete", "reused") else ""))
+            if bad and failed is not None:
+                failed.append((p.name, r["status"], r["message"]))
     finally:
         if own:
             ex.shutdown()

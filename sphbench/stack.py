@@ -496,24 +496,93 @@ def tl_reference(X, nstart, nidx, h, wfac, Vtl, pw, Btl):
         return max(len(self.packed), 1)
 
     def module(self):
-        """Write the source to the cache (once) and import it."""
+        """Write the source to the cache (once) and import it. A cached source that is
+        not the generated text, or a numba cache file of it that cannot be read, is
+        rebuilt with a warning (:func:`repair_cache`)."""
         src = self.source()
         key = hashlib.sha256(src.encode()).hexdigest()[:16]
         folder = cache_root() / "kernels"
         folder.mkdir(parents=True, exist_ok=True)
         name = f"sphbench_step_{key}"
         path = folder / f"{name}.py"
-        if not path.exists():
-            tmp = path.with_suffix(f".tmp{os.getpid()}")
-            tmp.write_text(src)
-            os.replace(tmp, path)
         if name in sys.modules:
             return sys.modules[name]
+        repair_cache(path, src)
         spec = importlib.util.spec_from_file_location(name, path)
         mod = importlib.util.module_from_spec(spec)
         sys.modules[name] = mod
         spec.loader.exec_module(mod)
         return mod
+
+
+def repair_cache(path: Path, src: str) -> None:
+    """Make the cached generated module ``path`` hold ``src`` and drop any numba cache
+    file of it, or of the package's own compiled functions (checked once per process),
+    that cannot be read: garbage there would otherwise raise SyntaxError or
+    UnpicklingError at every start. Each repair prints one warning line."""
+    try:
+        current = path.read_text()
+    except FileNotFoundError:
+        current = None
+    except (OSError, UnicodeDecodeError):  # unreadable: garbage
+        current = ""
+    if current != src:
+        if current is not None:
+            print(f"warning: cached kernel {path} does not hold its generated source: written again",
+                  file=sys.stderr)
+        for f in path.parent.glob(f"__pycache__/{path.stem}.*"):
+            f.unlink(missing_ok=True)
+        tmp = path.with_suffix(f".tmp{os.getpid()}")
+        tmp.write_text(src)
+        os.replace(tmp, path)
+    _drop_unreadable(path.parent / "__pycache__", f"{path.stem}.")
+    global _PACKAGE_CACHE_CHECKED
+    if not _PACKAGE_CACHE_CHECKED:
+        _PACKAGE_CACHE_CHECKED = True
+        import numba
+
+        pkg = Path(__file__).parent
+        for folder in {pkg / "__pycache__", pkg / "physics" / "__pycache__"}:
+            _drop_unreadable(folder, "")
+        if numba.config.CACHE_DIR:
+            for folder in Path(numba.config.CACHE_DIR).rglob("__pycache__"):
+                _drop_unreadable(folder, "")
+
+
+_PACKAGE_CACHE_CHECKED = False
+
+
+def _drop_unreadable(folder: Path, prefix: str) -> None:
+    """Remove the numba cache files (index ``.nbi`` and data ``.nbc``) under ``folder``
+    whose names start with ``prefix`` and that numba could not read: an index that does
+    not unpickle, or a data file that is not a whole pickle stream (checked opcode by
+    opcode, nothing built). A function's index goes with its data, so numba compiles it
+    again and writes both anew."""
+    import pickle
+    import pickletools
+
+    if not folder.is_dir():
+        return
+    for index in folder.glob(f"{prefix}*.nbi"):
+        stem = index.name[: -len(".nbi")]
+        bad = None
+        try:
+            with open(index, "rb") as f:
+                pickle.load(f)  # numba's version tag
+                _, overloads = pickle.loads(f.read())
+            for data in overloads.values():
+                p = folder / data
+                if p.exists():
+                    for _ in pickletools.genops(p.read_bytes()):
+                        pass
+        except Exception as e:  # noqa: BLE001 - whatever numba would trip on
+            bad = e
+        if bad is not None:
+            print(f"warning: numba cache of {stem} cannot be read ({type(bad).__name__}): removed, compiled again",
+                  file=sys.stderr)
+            index.unlink(missing_ok=True)
+            for f in folder.glob(f"{stem}.*.nbc"):
+                f.unlink(missing_ok=True)
 
 
 def diag_columns(dim: int, cond_names: list[str]) -> list[str]:

@@ -175,3 +175,59 @@ def test_the_dt_actually_used_is_stored(tmp_path):
     assert ds.attrs["dt_max"] == pytest.approx(0.3)
     assert ds.attrs["dt_min"] < 0.3  # shortened to land on the frame times
     np.testing.assert_allclose(ds.dt.values.sum(), 1.0)
+
+
+def test_corrupt_kernel_cache_entries_are_rebuilt(tmp_path, capsys):
+    """Garbage in a cached generated kernel, or a numba cache file that cannot be read,
+    is replaced with a warning; readable cache files are kept."""
+    import pickle
+
+    from sphbench.stack import repair_cache
+
+    src = "x = 1\n"
+    path = tmp_path / "sphbench_step_k.py"
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    path.write_bytes(b"\xff\xfe garbage (")
+    (cache / "sphbench_step_k.f-1.py311.nbi").write_bytes(b"old")
+    repair_cache(path, src)
+    assert path.read_text() == src and "does not hold its generated source" in capsys.readouterr().err
+    assert not list(cache.iterdir())  # the numba files of the old source went with it
+
+    def index(name, data):
+        with open(cache / f"{name}.nbi", "wb") as f:
+            pickle.dump("0.60", f)
+            f.write(pickle.dumps(((1.0, 6), {"sig": f"{name}.1.nbc"})))
+        (cache / f"{name}.1.nbc").write_bytes(data)
+
+    index("sphbench_step_k.good-1.py311", pickle.dumps(("whole", b"\x00" * 100)))
+    index("sphbench_step_k.bad-5.py311", pickle.dumps(("cut off", b"\x00" * 100))[:-20])
+    (cache / "sphbench_step_k.junk-9.py311.nbi").write_bytes(os.urandom(64))
+    repair_cache(path, src)
+    err = capsys.readouterr().err
+    assert "sphbench_step_k.bad-5.py311" in err and "sphbench_step_k.junk-9.py311" in err
+    assert "good" not in err and "does not hold" not in err
+    assert sorted(p.name for p in cache.iterdir()) == ["sphbench_step_k.good-1.py311.1.nbc",
+                                                       "sphbench_step_k.good-1.py311.nbi"]
+
+
+@pytest.mark.slow
+def test_garbage_in_numba_cache_files_of_a_run_is_repaired(tmp_path):
+    """End to end: a run, its numba cache files overwritten with garbage, the run again
+    in a fresh process: a warning, then the same result."""
+    cache = tmp_path / "cache"
+    env = {**os.environ, "SPHBENCH_CACHE": str(cache), "SPHBENCH_RESULTS": str(tmp_path / "r")}
+    code = ("from tests.helpers import block_case; from sphbench.integrate import Simulation; "
+            "r = Simulation(block_case(4, 4, velocity=[0.01, 0.0], steps=5)).run(None); "
+            "print(r.status, repr(r.dataset.position.values.sum()))")
+    cwd = Path(__file__).resolve().parents[1]
+    first = subprocess.run([sys.executable, "-c", code], env=env, cwd=cwd, capture_output=True, text=True)
+    assert first.returncode == 0, first.stderr
+    files = list(cache.glob("kernels/__pycache__/*.nb[ic]"))
+    assert files
+    for f in files:
+        f.write_bytes(b"garbage" * 10)
+    again = subprocess.run([sys.executable, "-c", code], env=env, cwd=cwd, capture_output=True, text=True)
+    assert again.returncode == 0, again.stderr
+    assert "numba cache of" in again.stderr and "cannot be read" in again.stderr
+    assert again.stdout == first.stdout

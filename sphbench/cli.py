@@ -85,13 +85,21 @@ def list_cases():
 @app.command()
 def show(case: str = typer.Argument(..., help="case name or path to a TOML file"),
          variant: Optional[str] = typer.Option(None, "--variant", help="show one variant"),
-         set_: Optional[List[str]] = typer.Option(None, "--set", help="override key=value (dotted keys)")):
+         set_: Optional[List[str]] = typer.Option(None, "--set", help="override key=value (dotted keys)"),
+         code: bool = typer.Option(False, "--code", help="print the generated step's source instead (each "
+                                   "term's block under a comment naming it)")):
     """Print the resolved spec (defaults filled in, variant and overrides applied) as TOML,
-    after a comment line with its particle, step and memory estimate (sphbench/sizes.py)."""
+    after a comment line with its particle, step and memory estimate (sphbench/sizes.py);
+    with --code, the source of the generated step the case runs (sphbench/stack.py)."""
     from .sizes import estimate
 
     for c in _cases(case, variant, set_, None, allow_large=None):
         typer.echo(f"# variant: {c.variant or 'base'}")
+        if code:
+            from .scene import build_scene
+
+            typer.echo(build_scene(c).stack.source())
+            continue
         try:
             typer.echo(f"# estimate: {estimate(c).line()}")
         except SpecError as e:

@@ -9,20 +9,11 @@ the same scene compiles nothing and a disabled term is simply absent from the
 loops. Parameter values are passed at run time in ``prm``, so changing a value
 (a friction coefficient, XSPH's eps) reuses the compiled code.
 
-Variables in scope in the generated pair loops (see physics/base.py for the
-insertion points):
-    i, j, k         particle indices (gather form: only row i is written), k the
-                    list entry; pass 1 stores gr = (dW/dr)/r and W's shape value fw per
-                    entry in pw[0, k] and pw[1, k] and pass 2 reuses them (positions do
-                    not change between the passes), so each pair's kernel is evaluated
-                    once per step
-    d{a}            x_i - x_j, r2 = |d|^2, r, q = r / h
-    fw, dfw         kernel shape function and derivative at q (fw only if a term
-                    needs it); W = wfac * fw
-    g{a}            grad_i W_ij
-    u{a}            v_j - v_i (pass 1), vi{a}, rhoi, csi
-    t{a}{b}         pass 2 pair tensor sr2_i + sr2_j (terms add to it)
-    P_<name>        the term's scalar parameters (slots of prm)
+The insertion points, the build context handed to the terms and the names in scope
+in the pair loops are declared in physics/base.py (``PAIR_SCOPE``). Pass 1 stores
+gr = (dW/dr)/r and W's shape value fw per entry in pw[0, k] and pw[1, k] and pass 2
+reuses them (positions do not change between the passes), so each pair's kernel is
+evaluated once per step. A term's parameters P_<name> are bound to its own slots of prm.
 
 How the pair loops are made fast (issue 7), and what a term's pair code must keep:
     * no branch in a loop body. An entry beyond the support (the Verlet skin) gets
@@ -51,6 +42,7 @@ import textwrap
 from pathlib import Path
 
 from .kernels import PAIR_SHAPE_FUNCTIONS
+from .physics.base import PAIR_POINTS, BuildContext, check_pair_snippet
 
 # The results version: bumped whenever the generated scheme changes (a term's formula, a
 # fixed bug); runs made by another version are not reused (runner.existing) and reports
@@ -80,6 +72,41 @@ PAIR_FASTMATH = FastMathFlags({"reassoc", "contract", "arcp", "nsz"})
 
 # the arrays whose neighbour values pass 2 may read (besides the terms' own arrays)
 PASS2_ARRAYS = ("x", "v", "m", "rho", "cs", "sr2")
+
+# The arguments of the generated functions, in order. Each tuple makes both the
+# function's signature and its call (in the generated ``advance``; ADVANCE_ARGS in
+# integrate.Simulation.advance, through Stack.advance_call); the terms' arrays follow.
+PASS1_ARGS = ("x", "v", "m", "rho", "nstart", "nidx", "pw", "h", "wfac", "prm", "L", "drho", "xs")
+UPDATE_ARGS = ("dt", "prm", "L", "drho", "rho", "rho0", "S", "K", "G", "P", "sig", "sr2", "x", "v", "m", "cs", "Q")
+PASS2_ARGS = ("x", "v", "m", "rho", "cs", "sr2", "Q", "nstart", "nidx", "nmid", "nmir", "pw", "F", "h", "wfac",
+              "prm", "acc")
+INTEGRATE_ARGS = ("dt", "prm", "x", "v", "acc", "xs", "vmask", "vpres")
+ADVANCE_ARGS = (
+    # steps and time: how many steps at most, the time now, where to stop, a fixed dt
+    # (0: from cfl), the kernel's h and factor, the speed limit, half the Verlet skin
+    # (< 0: lists never rebuilt), the terms' parameters
+    "nsteps", "t", "t_stop", "dt_fixed", "cfl", "h", "wfac", "vlimit", "half_skin", "prm",
+    # the particles: state, material, prescribed velocities, condition of each particle
+    "x", "v", "m", "rho", "rho0", "S", "K", "G", "cs", "P", "vmask", "vpres", "cond", "ncond",
+    # the kernel list (Simulation.lists), its per-entry cache and split shares, the
+    # positions at the last build
+    "nstart", "nidx", "nmid", "nmir", "pw", "F", "xref",
+    # work arrays, the per-step diagnostics rows, the largest acceleration so far
+    "L", "drho", "xs", "sig", "sr2", "acc", "Q", "diag", "amax",
+)
+
+
+def _arglist(names, indent: int = 12) -> str:
+    """``a, b, c`` wrapped to lines of at most about 110 characters (inside parentheses)."""
+    lines, line = [], ""
+    for name in names:
+        piece = f"{name}, "
+        if line and len(line) + len(piece) > 110 - indent:
+            lines.append(line.rstrip())
+            line = ""
+        line += piece
+    lines.append(line.rstrip(", "))
+    return ("\n" + " " * indent).join(lines)
 
 
 def _pack_neighbour_reads(body: str, names) -> tuple[str, list[str]]:
@@ -121,11 +148,9 @@ def _scomp(d):
 class Stack:
     def __init__(self, dim: int, kernel: str, terms: list, split: bool | None = None,
                  uniform: tuple[str, ...] = ()):
-        self.dim = dim
         # per-particle arrays with one value for every particle (mass, sound speed of a
         # one-material lattice scene): the pair loops read it once, not per neighbour
         self.uniform = tuple(u for u in ("m", "cs") if u in uniform)
-        self.kernel = kernel
         self.terms = [t for t in terms if t is not None]
         self.params: list[str] = []
         for t in self.terms:
@@ -136,25 +161,62 @@ class Stack:
             for a in t.arrays:
                 if a not in self.arrays:
                     self.arrays.append(a)
-        self.needs_w = any(t.needs_w for t in self.terms)
         # sigma/rho^2 and the terms' additions to the pass-2 pair tensor are symmetric
         # unless a term says otherwise: then only t{a}{b} with a <= b is summed and the
         # rest mirrored (the same values, fewer loads)
-        self.symmetric = all(t.keeps_sr2_symmetric for t in self.terms)
+        symmetric = all(t.keeps_sr2_symmetric for t in self.terms)
         # the total Lagrangian form (physics/total_lagrangian.py) changes the base loops
-        self.total = any(getattr(t, "total_lagrangian", False) for t in self.terms)
-        for t in self.terms:
-            t.in_total_form = self.total
-        for t in self.terms:
-            t.symmetric_pair_tensor = self.symmetric
+        total = any(t.total_lagrangian for t in self.terms)
         # pass 2 on split rows (neighbours.build_split): each pair evaluated once, on its
         # upper entry, and its share handed to j by pass2_reverse. It needs every pass-2
         # contribution to be m_j f_ij with f_ji = -f_ij, which the t{a}{b} g{b} form is
         # (t symmetric in i, j and g antisymmetric); the total form keeps its list of
         # t = 0 and its hourglass force adds to the acceleration directly, so it keeps
         # full rows. ``split=False`` forces full rows (tests compare the two).
-        can_split = not self.total and all(t.pair_antisymmetric for t in self.terms)
-        self.split = can_split if split is None else (bool(split) and can_split)
+        can_split = not total and all(t.pair_antisymmetric for t in self.terms)
+        # what every term's snippets are written for (physics/base.py): decided here, once
+        self.ctx = BuildContext(
+            dim=dim, kernel=kernel, formulation="total" if total else "updated", symmetric_pair_tensor=symmetric,
+            needs_w=any(t.needs_w for t in self.terms),
+            split=can_split if split is None else (bool(split) and can_split))
+
+    @property
+    def dim(self) -> int:
+        return self.ctx.dim
+
+    @property
+    def kernel(self) -> str:
+        return self.ctx.kernel
+
+    @property
+    def total(self) -> bool:
+        return self.ctx.total
+
+    @property
+    def symmetric(self) -> bool:
+        return self.ctx.symmetric_pair_tensor
+
+    @property
+    def needs_w(self) -> bool:
+        return self.ctx.needs_w
+
+    @property
+    def split(self) -> bool:
+        return self.ctx.split
+
+    @property
+    def advance_args(self) -> tuple[str, ...]:
+        """The generated advance's arguments, in order: ADVANCE_ARGS, then the terms' arrays."""
+        return ADVANCE_ARGS + tuple(self.arrays)
+
+    def advance_call(self, values: dict, extra: dict) -> list:
+        """The arguments of the generated advance in its order, from ``values`` (one
+        entry for each name of ADVANCE_ARGS, no other) and the terms' arrays in ``extra``."""
+        missing = [a for a in ADVANCE_ARGS if a not in values]
+        unknown = [a for a in values if a not in ADVANCE_ARGS]
+        if missing or unknown:
+            raise ValueError(f"advance arguments: missing {missing}, unknown {unknown}")
+        return [values[a] for a in ADVANCE_ARGS] + [extra[a] for a in self.arrays]
 
     # ------------------------------------------------------------ parameters
     def prm_values(self):
@@ -182,20 +244,28 @@ class Stack:
         return "\n".join(lines)
 
     def _gather(self, point):
+        """The terms' snippets for one insertion point, in term order, each under a
+        comment naming the term (``sphbench show CASE --code`` shows them)."""
         out = []
         for t in self.terms:
-            code = getattr(t, point)(self.dim)
+            if point in PAIR_POINTS:  # straight-line code on the declared names, or a ValueError
+                check_pair_snippet(t, point, self.ctx, self.arrays)
+            code = textwrap.dedent(getattr(t, point)(self.ctx)).strip("\n")
+            if not code:
+                continue
             # a term writes its parameters as P_<name>; bind them to its own slots
             for name in sorted(t.values, key=len, reverse=True):
                 code = re.sub(rf"\bP_{re.escape(name)}\b", self._local(t, name), code)
-            out.append(code)
+            out.append(f"# term {t.name}: {point}\n{code}")
         return "\n".join(out)
 
     # ------------------------------------------------------------ source
     def source(self) -> str:
         d = self.dim
         f, df = PAIR_SHAPE_FUNCTIONS[self.kernel]
-        extra = "".join(f", {a}" for a in self.arrays)
+        # each generated function's arguments, the same in its signature and its call
+        args = {name: ", ".join(names + tuple(self.arrays)) for name, names in (
+            ("pass1", PASS1_ARGS), ("update", UPDATE_ARGS), ("pass2", PASS2_ARGS), ("integrate", INTEGRATE_ARGS))}
         prm = self._prm_lines()
         rng = range(d)
         dvec = "\n".join(f"d{a} = xi{a} - x[j, {a}]" for a in rng)
@@ -240,7 +310,7 @@ pw0[k] = gr
         # passes take 30% less time on the rings (benchmarks/peer_pysph.py --phases)
         p1 = f"""
 @njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
-def pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra}):
+def pass1({args["pass1"]}):
     n = x.shape[0]
 UNIFORM_PLACEHOLDER    supp2 = 4.0 * h * h
     inv_h = 1.0 / h
@@ -254,7 +324,7 @@ UNIFORM_PLACEHOLDER    supp2 = 4.0 * h * h
 {_ind(kern, 3)}{_ind(chr(10).join(f"u{a} = v[j, {a}] - vi{a}" for a in rng), 3)}{_ind(vol, 3)}{_ind(chr(10).join(f"L{a}{b} += vol * u{a} * g{b}" for a in rng for b in rng), 3)}{_ind(dens, 3)}{_ind(self._gather("pass1_pair"), 3)}{_ind(chr(10).join(f"L[i, {a}, {b}] = L{a}{b}" for a in rng for b in rng), 2)}        drho[i] = dr
 {_ind(self._gather("pass1_store"), 2)}"""
         if self.total:
-            p1 += self._tl_reference(f, df, extra)
+            p1 += self._tl_reference(f, df)
 
         # ---------- per-particle update: density, Jaumann/Hooke, EOS, sigma
         comps = _scomp(d)
@@ -300,7 +370,7 @@ UNIFORM_PLACEHOLDER    supp2 = 4.0 * h * h
         code = "\n".join(upd).replace("GS_PLACEHOLDER", self._gather("update"))
         up = f"""
 @njit(parallel=True, cache=True)
-def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{extra}):
+def update({args["update"]}):
     n = rho.shape[0]
 {_ind(prm, 1)}    for i in prange(n):
         Gi = G[i]
@@ -340,7 +410,7 @@ def update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{ext
         pack = "\n".join(f"Q[i, {c}] = {ref.replace('[j', '[i')}" for c, ref in enumerate(self.packed))
         p2 = f"""
 @njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
-def pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, nmid, nmir, pw, F, h, wfac, prm, acc{extra}):
+def pass2({args["pass2"]}):
     n = x.shape[0]
 UNIFORM_PLACEHOLDER{_ind(pw_rows, 1)}{_ind(F_rows, 1)}{_ind(prm, 1)}    for i in prange(n):
 {_ind(xi, 2)}{_ind(vi, 2)}        rhoi = rho[i]
@@ -366,7 +436,7 @@ def pass2_reverse(nstart, nmid, nmir, F, acc):
         # ---------- integration: kick, constraints, drift
         integ = f"""
 @njit(parallel=True, cache=True)
-def integrate(dt, prm, x, v, acc, xs, vmask, vpres{extra}):
+def integrate({args["integrate"]}):
     n = x.shape[0]
 {_ind(prm, 1)}    for i in prange(n):
 {_ind(chr(10).join(f"ax{a} = acc[i, {a}]" for a in rng), 2)}{_ind(self._gather("accel"), 2)}{_ind(chr(10).join(f'''if vmask[i, {a}]:
@@ -380,9 +450,7 @@ else:
         step_calls = self._gather("step")
         adv = f"""
 @njit(cache=True)
-def advance(nsteps, t, t_stop, dt_fixed, cfl, h, wfac, vlimit, half_skin, prm,
-            x, v, m, rho, rho0, S, K, G, cs, P, vmask, vpres, cond, ncond,
-            nstart, nidx, nmid, nmir, pw, F, xref, L, drho, xs, sig, sr2, acc, Q, diag, amax{extra}):
+def advance({_arglist(self.advance_args)}):
     n = x.shape[0]
     d = x.shape[1]
     done = 0
@@ -406,10 +474,10 @@ def advance(nsteps, t, t_stop, dt_fixed, cfl, h, wfac, vlimit, half_skin, prm,
                 dt = min(dt, 0.25 * math.sqrt(h / amax))
         if t + dt > t_stop:
             dt = t_stop - t
-        pass1(x, v, m, rho, nstart, nidx, pw, h, wfac, prm, L, drho, xs{extra})
-        update(dt, prm, L, drho, rho, rho0, S, K, G, P, sig, sr2, x, v, m, cs, Q{extra})
-        pass2(x, v, m, rho, cs, sr2, Q, nstart, nidx, nmid, nmir, pw, F, h, wfac, prm, acc{extra})
-{"        pass2_reverse(nstart, nmid, nmir, F, acc)" + chr(10) if self.split else ""}{_ind(step_calls, 2)}        integrate(dt, prm, x, v, acc, xs, vmask, vpres{extra})
+        pass1({args["pass1"]})
+        update({args["update"]})
+        pass2({args["pass2"]})
+{"        pass2_reverse(nstart, nmid, nmir, F, acc)" + chr(10) if self.split else ""}{_ind(step_calls, 2)}        integrate({args["integrate"]})
         t += dt
         # diagnostics: block reduction, deterministic for any thread count
         reduce_state(x, v, m, rho, S, K, G, P, acc, cs, xref, cond, ncond, part, red)
@@ -461,7 +529,7 @@ ARRAYS = {self.arrays!r}
         defs = "".join(f"    U_{u} = {u}[0]\n" for u in self.uniform if f"U_{u}" in code)
         return code.replace("UNIFORM_PLACEHOLDER", defs)
 
-    def _tl_reference(self, f, df, extra) -> str:
+    def _tl_reference(self, f, df) -> str:
         """The total Lagrangian form's set-up, run once on the reference positions X:
         grad0 W per list entry into pw[0:d], W0's shape value into pw[d], X_a - X_b into
         pw[d+1:2d+1], and

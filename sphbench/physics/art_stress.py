@@ -3,11 +3,19 @@
     R'_a = -eps sigma'_a / rho_a^2 for tensile principal stresses, else 0,
 rotated back; the momentum pair term gains f_ab^n (R_a + R_b) with
 f_ab = W(r_ab) / W(dx)."""
+from dataclasses import dataclass
+
 from .base import Term
 
 
+@dataclass
 class ArtificialStress(Term):
-    def update_sigma(self, d):
+    # a whole-number exponent n (4 and 6 in the literature), written into the code as
+    # multiplications; 0: n is a run-time parameter P_n
+    integer_n: int = 0
+
+    def update_sigma(self, ctx):
+        d = ctx.dim
         if d == 2:
             # principal stresses and directions in closed form: p = mean +- rad, and
             # cos 2th = (s00 - s11) / (2 rad), sin 2th = s01 / rad (th = 0 when rad = 0,
@@ -46,7 +54,8 @@ for a in range(3):
             acc_r += vec[a, p] * ev[p] * vec[b, p]
         R[i, a, b] = acc_r"""
 
-    def pass2_pair(self, d):
+    def pass2_pair(self, ctx):
+        d = ctx.dim
         if self.integer_n:
             # a whole-number exponent (4 and 6 in the literature) is written into the
             # code as a chain of multiplications (by squaring), not a call of pow()
@@ -55,7 +64,7 @@ for a in range(3):
             lines = ["fn = (fw * P_inv_wdx) ** P_n"]
         for a in range(d):
             for b in range(d):
-                if self.symmetric_pair_tensor and b < a:
+                if ctx.symmetric_pair_tensor and b < a:
                     continue  # R is symmetric: the stack mirrors t{a}{b}
                 lines.append(f"t{a}{b} += fn * (R[i, {a}, {b}] + R[j, {a}, {b}])")
         return "\n".join(lines)
@@ -93,6 +102,4 @@ def build(case):
     integer_n = int(s.n) if float(s.n).is_integer() else 0
     values = {} if integer_n else {"n": s.n}
     values.update({"eps": s.eps, "inv_wdx": 1.0 / fw_dx})
-    t = ArtificialStress("artificial_stress", values, arrays=("R",), needs_w=True)
-    t.integer_n = integer_n
-    return t
+    return ArtificialStress("artificial_stress", values, arrays=("R",), needs_w=True, integer_n=integer_n)

@@ -3,7 +3,8 @@ from .base import Term
 
 
 class BodyForce(Term):
-    def accel(self, d):
+    def accel(self, ctx):
+        d = ctx.dim
         return "\n".join(f"ax{a} += P_g{a}" for a in range(d))
 
 

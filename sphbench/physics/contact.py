@@ -325,7 +325,7 @@ class Contact(Term):
         self.full = full_count(case.dimension, case.kernel.h_over_dx)
         self.h = case.h
 
-    def step(self, d):
+    def step(self, ctx):
         return ("contact_step(x, v, m, h, dt, acc, nstart, nidx, c_body, c_flag, c_own, c_nrm, c_nn, "
                 "c_start, c_index, c_par)")
 

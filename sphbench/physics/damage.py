@@ -130,7 +130,8 @@ class LinearSoftening(Term):
     kappa_c: float = 1.0
     bodies: list | None = None
 
-    def update_sigma(self, d):
+    def update_sigma(self, ctx):
+        d = ctx.dim
         return f"""{strain_src(d)}
 dm_k = kappa[i]
 if dm_e > dm_k:
@@ -171,7 +172,8 @@ class GradyKipp(Term):
     seed: int = 0
     bodies: list | None = None
 
-    def update_sigma(self, d):
+    def update_sigma(self, ctx):
+        d = ctx.dim
         return f"""{strain_src(d)}
 if dm_e > kappa[i]:
     kappa[i] = dm_e

@@ -13,7 +13,8 @@ from .base import Term
 
 
 class Damping(Term):
-    def accel(self, d):
+    def accel(self, ctx):
+        d = ctx.dim
         return "\n".join(f"ax{a} -= P_c * v[i, {a}]" for a in range(d))
 
 

@@ -22,10 +22,11 @@ from .base import Term
 
 
 class ForceConditions(Term):
-    def step(self, d):
+    def step(self, ctx):
         return "fc_clock[0, 0] = t"
 
-    def accel(self, d):
+    def accel(self, ctx):
+        d = ctx.dim
         lines = [
             "fci = fc_inv[i, 0]",
             "fcs = 1.0",

@@ -15,17 +15,27 @@ update) change; the momentum equation keeps its symmetric pair form, so linear
 momentum is still conserved to round-off. M_a is left uncorrected where it is
 nearly singular (an isolated particle): det(M_a) < 1e-3.
 """
+from dataclasses import dataclass
+
 from .base import Term
 
 
+@dataclass
 class GradientCorrection(Term):
-    def pass1_init(self, d):
+    # also correct the momentum equation's pair term (sr2 <- sr2 B); the plain
+    # correction changes only the velocity gradient
+    momentum: bool = False
+
+    def pass1_init(self, ctx):
+        d = ctx.dim
         return "\n".join(f"M{a}{b} = 0.0" for a in range(d) for b in range(d))
 
-    def pass1_pair(self, d):
+    def pass1_pair(self, ctx):
+        d = ctx.dim
         return "\n".join(f"M{a}{b} -= vol * d{a} * g{b}" for a in range(d) for b in range(d))
 
-    def pass1_store(self, d):
+    def pass1_store(self, ctx):
+        d = ctx.dim
         if d == 2:
             inv = """det = M00 * M11 - M01 * M10
 if det > 1e-3:
@@ -63,7 +73,8 @@ else:
             lines += [f"Bc[i, {a}, {b}] = I{a}{b}" for a in range(d) for b in range(d)]
         return "\n".join(lines)
 
-    def update_sigma(self, d):
+    def update_sigma(self, ctx):
+        d = ctx.dim
         if not self.momentum:
             return ""
         # sr2 <- (sigma / rho^2) B: the pair term (sr2_i B_i + sr2_j B_j) grad_i W_ij stays
@@ -79,9 +90,6 @@ def build(case):
     if not gc:
         return None
     if gc == "momentum":
-        t = GradientCorrection("gradient_correction_momentum", arrays=("Bc",), keeps_sr2_symmetric=False)
-        t.momentum = True
-        return t
-    t = GradientCorrection("gradient_correction")
-    t.momentum = False
-    return t
+        return GradientCorrection("gradient_correction_momentum", arrays=("Bc",), keeps_sr2_symmetric=False,
+                                  momentum=True)
+    return GradientCorrection("gradient_correction")

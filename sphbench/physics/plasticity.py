@@ -47,7 +47,8 @@ class Plasticity(Term):
     include_szz: bool = True
     bodies: list | None = None  # names of the bodies that yield (None: all)
 
-    def update(self, d):
+    def update(self, ctx):
+        d = ctx.dim
         scale = "\n".join(f"    {c} *= pl_l" for c in _comps(d))
         return f"""pl_vm2 = 1.5 * ({j2_terms(d, self.include_szz)})
 pl_sy = yield_stress[i]
@@ -64,9 +65,6 @@ if pl_vm2 > pl_sy * pl_sy:
             if self.bodies is None or name in self.bodies:
                 sy[scene.body == k] = self.sigma_y
         return {"yield_stress": sy, "plastic_strain": np.zeros(n)}
-
-    def key(self) -> str:
-        return f"{self.name}:szz={self.include_szz}"
 
 
 def build(case):

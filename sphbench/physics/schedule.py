@@ -94,7 +94,8 @@ def displacement(schedule, velocity: float, t) -> np.ndarray:
 
 
 class Schedule(Term):
-    def step(self, d):
+    def step(self, ctx):
+        d = ctx.dim
         return f"""for sc_q in range(sched_idx.shape[0]):
     sc_i = sched_idx[sc_q]
     sc_k = sched_k[sc_q]

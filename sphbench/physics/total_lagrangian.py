@@ -37,12 +37,15 @@ never meet through it (a run warns), and particles that were neighbours stay
 bonded however far they move (no fracture). Bodies in ``contact`` meet through the
 contact term, whose own lists follow the current positions as in the updated form.
 """
+from dataclasses import dataclass
+
 from .base import Term
 
 
+@dataclass
 class TotalLagrangian(Term):
-    total_lagrangian = True
-    hourglass = False
+    total_lagrangian = True  # the stack's base loops take the total form
+    hourglass: bool = False  # Ganzenmueller's hourglass control (physics.hourglass)
 
     @property
     def pair_antisymmetric(self):  # the hourglass force adds to a{a} directly
@@ -57,7 +60,8 @@ class TotalLagrangian(Term):
                 "Gtl": np.zeros((n, d, d)), "Fcur": np.zeros((n, d, d)),
                 "Etl": 9.0 * K * G / (3.0 * K + G)}  # Young's modulus, for the hourglass control
 
-    def pass2_pair(self, d):
+    def pass2_pair(self, ctx):
+        d = ctx.dim
         if not self.hourglass:
             return ""
         # Ganzenmueller (2015): per pair, the part of x_b - x_a that F does not give,
@@ -79,14 +83,17 @@ class TotalLagrangian(Term):
         lines += [f"a{a} += hc * d{a}" for a in range(d)]  # -hc r x_ab / |x_ab| = +hc d
         return "\n".join(lines)
 
-    def pass1_init(self, d):
+    def pass1_init(self, ctx):
+        d = ctx.dim
         return "\n".join(f"Fr{a}{b} = 0.0" for a in range(d) for b in range(d))
 
-    def pass1_pair(self, d):
+    def pass1_pair(self, ctx):
+        d = ctx.dim
         # x_b - x_a = -d; the stack has set vol = V0_b and g = grad0 W_ab
         return "\n".join(f"Fr{a}{b} -= vol * d{a} * g{b}" for a in range(d) for b in range(d))
 
-    def pass1_store(self, d):
+    def pass1_store(self, ctx):
+        d = ctx.dim
         lines = [f"Ftl[i, {a}, {b}] = Fr{a}{b}" for a in range(d) for b in range(d)]
         lines += _inverse("Fr", "Ri", d)
         # L = dFr Fr^-1 (dFr is the stack's L{a}{b}: sum V0_b (v_b - v_a) (x) grad0 W)
@@ -96,7 +103,8 @@ class TotalLagrangian(Term):
         lines.append("drho[i] = -rhoi * (" + " + ".join(f"L[i, {a}, {a}]" for a in range(d)) + ")")
         return "\n".join(lines)
 
-    def update_sigma(self, d):
+    def update_sigma(self, ctx):
+        d = ctx.dim
         # F = Fr B, J = det F, P = J sigma F^-T, sr2 <- P B / rho0^2 (sigma = sig[i])
         lines = [f"tf{a}{b} = " + " + ".join(f"Ftl[i, {a}, {c}] * Btl[i, {c}, {b}]" for c in range(d))
                  for a in range(d) for b in range(d)]
@@ -143,9 +151,9 @@ def _inverse(m: str, out: str, d: int, det: str = "") -> list[str]:
 def build(case):
     if getattr(case.physics, "formulation", "updated") != "total":
         return None
+    if case.physics.quadratic is not None:  # the quadratic-fit form (physics/quadratic_total.py)
+        return None
     hg = case.physics.hourglass
-    t = TotalLagrangian("total_lagrangian", {"alpha": hg.alpha} if hg else {},
-                        arrays=("Vtl", "Ftl", "Btl", "Gtl", "Fcur", "Etl"), keeps_sr2_symmetric=False,
-                        needs_w=hg is not None)
-    t.hourglass = hg is not None
-    return t
+    return TotalLagrangian("total_lagrangian", {"alpha": hg.alpha} if hg else {},
+                           arrays=("Vtl", "Ftl", "Btl", "Gtl", "Fcur", "Etl"), keeps_sr2_symmetric=False,
+                           needs_w=hg is not None, hourglass=hg is not None)

@@ -8,9 +8,10 @@ from .base import Term
 
 
 class Viscosity(Term):
-    def pass2_pair(self, d):
+    def pass2_pair(self, ctx):
+        d = ctx.dim
         vr = " + ".join(f"(vi{a} - v[j, {a}]) * d{a}" for a in range(d))
-        if getattr(self, "in_total_form", False):
+        if ctx.total:
             # the total Lagrangian form (total_lagrangian.py): the pair's pressure Pi_ab of
             # the current configuration, per unit of the reference gradient
             diag = "\n".join(f"t{a}{b} -= pi_ab * 0.5 * (Gtl[i, {a}, {b}] + Gtl[j, {a}, {b}])"

@@ -5,15 +5,18 @@ from .base import Term
 
 
 class XSPH(Term):
-    def pass1_init(self, d):
+    def pass1_init(self, ctx):
+        d = ctx.dim
         return "\n".join(f"xs{a} = 0.0" for a in range(d))
 
-    def pass1_pair(self, d):
+    def pass1_pair(self, ctx):
+        d = ctx.dim
         lines = ["fx = m[j] / (0.5 * (rhoi + rho[j])) * fw * wfac"]
         lines += [f"xs{a} += fx * u{a}" for a in range(d)]
         return "\n".join(lines)
 
-    def pass1_store(self, d):
+    def pass1_store(self, ctx):
+        d = ctx.dim
         return "\n".join(f"xs[i, {a}] = P_eps * xs{a}" for a in range(d))
 
 

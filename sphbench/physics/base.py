@@ -152,6 +152,7 @@ PAIR_SCOPE = (
     ("gr", "12", "updated", False, "(dW/dr) / r, 0 beyond the support (a skin entry adds nothing)"),
     ("pw{r}", "12", "total", False, "the reference list's cache per entry: rows 0..d-1 grad0 W, d W0's shape "
      "value, d+1+a the component a of X_i - X_j"),
+    ("inv_h", "1", "", False, "1 / h"),
     ("u{a}", "1", "", False, "v_j - v_i"),
     ("vol", "1", "", False, "m_j / rho_j (V0_j in the total form)"),
     ("csi", "2", "", False, "c_i, the sound speed of i"),
@@ -225,6 +226,7 @@ def check_pair_snippet(term: Term, point: str, ctx: BuildContext, arrays) -> Non
         for n in ast.walk(node):
             if isinstance(n, (ast.comprehension, ast.Lambda, ast.NamedExpr)):
                 fail(f"a {type(n).__name__} (a loop or a function) in a pair loop", n)
+        for n in ast.walk(node):
             if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load) and n.id not in readable | local:
                 fail(f"reads {n.id!r}, which is not in its scope", n)
 

@@ -13,8 +13,8 @@ A placeholder in the template is ``{{ [FUNC] NAME:PATH [FMT] [sep=SEP] }}``:
     PATH   keys from the top of that JSON, separated by dots; a key with dots, spaces or
            brackets goes in brackets, ``runs[kernel u=0.01c MA/MB=10/1]``; ``[3]``, ``[-1]``
            index a list; ``*`` (or ``[*]``) takes every entry of a dict or list, and
-           ``[?key=value]`` the entries whose ``key`` prints as ``value``: the value then
-           becomes a list
+           ``[?key=value]`` the entries whose ``key`` prints as ``value`` (``key~number``:
+           within 0.5% of it; conditions joined by ``&``): the value then becomes a list
     FUNC   ``min``, ``max``, ``range`` (``lo-hi``: one number when both ends format the
            same) over every number in the value (lists, and dicts' values), or ``len``
     FMT    a Python format spec applied to each number (``.3f``, ``.3g``, ``,``, ``.1%``);
@@ -98,8 +98,9 @@ def _get(obj, keys, trail=""):
         if items is None:
             raise _Missing(f"{trail or 'top'} is not a dict or list")
         if k != "*":
-            key, _, want = k[1:].partition("=")
-            items = [v for v in items if isinstance(v, dict) and key in v and _fmt(v[key], "", "") == want]
+            items = [v for v in items if _matches(v, k[1:])]
+            if not items:
+                raise _Missing(f"no entry of {trail or 'top'} matches [{k}]")
         return [_get(v, rest, f"{trail}[{k}]") for v in items]
     if isinstance(obj, dict):
         if str(k) not in obj:
@@ -110,6 +111,31 @@ def _get(obj, keys, trail=""):
             raise _Missing(f"index {k} outside {trail} (length {len(obj)})")
         return _get(obj[k], rest, f"{trail}[{k}]")
     raise _Missing(f"{trail or 'top'} has no entry {k!r}")
+
+
+def _matches(entry, conditions: str) -> bool:
+    """``key=value`` (the entry's key prints as value) and ``key~number`` (within 0.5%),
+    joined by ``&``."""
+    if not isinstance(entry, dict):
+        return False
+    for cond in conditions.split("&"):
+        m = re.fullmatch(r"([^=~]+)([=~])(.*)", cond)
+        if m is None:
+            raise _Missing(f"bad filter condition {cond!r}")
+        key, op, want = m.groups()
+        if key not in entry:
+            return False
+        v = entry[key]
+        if op == "=":
+            if _fmt(v, "", "") != want:
+                return False
+        else:
+            if not isinstance(v, (int, float)) or isinstance(v, bool):
+                return False
+            w = float(want)
+            if abs(v - w) > 0.005 * abs(w):
+                return False
+    return True
 
 
 def _flat(v):
@@ -183,7 +209,7 @@ def placeholder_value(body: str, data: dict, where: str = "placeholder"):
     if isinstance(v, list):
         return sep.join(_fmt(x, spec, where) for x in _flat(v)), name, None
     if isinstance(v, dict):
-        raise TemplateError(f"{where}: {name}:{path} is a table, not a value")
+        return NOT_MEASURED, name, f"{name}.json: {path} is a table, not a value"
     return _fmt(v, spec, where), name, None
 
 

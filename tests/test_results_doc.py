@@ -50,11 +50,16 @@ def test_functions_over_wildcards():
     # a filter keeps the entries whose key prints as the value, in their order
     assert value('buckling:"points[?end=fixed-free].ratio" .2f') == ("0.52, 0.45", None)
     assert value('buckling:"points[?L=42].end"') == ("fixed-free", None)
+    assert value('buckling:"points[?L~80.2&end=fixed-fixed].ratio"') == ("0.42", None)
+    text, why = value('buckling:"points[?L~81].ratio"')
+    assert text == rd.NOT_MEASURED and "matches [?L~81]" in why
 
 
 def test_missing_is_marked_and_named():
     text, why = value("plate_hole:variants.double.particles")
     assert text == rd.NOT_MEASURED and "no key 'double'" in why
+    text, why = value("plate_hole:variants .3f")
+    assert text == rd.NOT_MEASURED and "is a table" in why
     text, why = value("speed_error:radius")
     assert text == rd.NOT_MEASURED and "speed_error.json" in why
     out = rd.render("a {{plate_hole:particles}} b\nc {{plate_hole:nothing}} d\n", DATA, "t.md.in")
@@ -63,7 +68,7 @@ def test_missing_is_marked_and_named():
     assert len(out.missing) == 1 and out.missing[0].startswith("t.md.in:2:")
 
 
-@pytest.mark.parametrize("body", ["plate_hole", "plate_hole:variants .3f", "plate_hole:particles .3q",
+@pytest.mark.parametrize("body", ["plate_hole", "plate_hole:particles .3q",
                                   "plate_hole:particles .3f extra", 'plate_hole:"radius[0 .1f'])
 def test_bad_placeholders_raise(body):
     with pytest.raises(rd.TemplateError):

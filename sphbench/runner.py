@@ -59,11 +59,13 @@ def run_case(case: Case, force: bool = False, progress: Callable[[float], None] 
     return Outcome(res.path, False, res)
 
 
-def set_threads(threads: int | None) -> None:
-    if threads:
-        import numba
+def set_threads(threads: int | None) -> int:
+    """Use ``threads`` numba threads, or (None) the :func:`default_threads`; returns the count."""
+    import numba
 
-        numba.set_num_threads(threads)
+    n = threads or default_threads()
+    numba.set_num_threads(n)
+    return n
 
 
 def cases_for(name: str, variant: str | None, overrides: dict | None) -> list[Case]:
@@ -71,4 +73,37 @@ def cases_for(name: str, variant: str | None, overrides: dict | None) -> list[Ca
 
 
 def default_threads() -> int:
-    return int(os.environ.get("NUMBA_NUM_THREADS", os.cpu_count() or 1))
+    """The cores this process may use that no other process is busy on, at least 1.
+
+    Every parallel region of the step waits for its slowest thread, so a thread that
+    shares a core with another busy process stalls every region for a scheduler time
+    slice: on 2 cores with one other CPU-bound process, 2 threads ran plate_hole 10 to
+    50 times slower than 1 (benchmarks/README.md). The busy cores are the processes
+    the kernel counts as runnable (/proc/loadavg), less this one, as the median of five
+    readings 20 ms apart; results do not depend on the thread count."""
+    import numba
+
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    cores = min(cores, numba.config.NUMBA_NUM_THREADS)
+    return max(1, min(cores, cores - other_busy()))
+
+
+def other_busy(samples: int = 5, gap: float = 0.02) -> int:
+    """Runnable processes other than this one (median of ``samples`` readings of
+    /proc/loadavg's running count; 0 where there is no /proc)."""
+    import statistics
+    import time
+
+    counts = []
+    for k in range(samples):
+        try:
+            with open("/proc/loadavg") as f:
+                counts.append(int(f.read().split()[3].split("/")[0]) - 1)
+        except (OSError, ValueError, IndexError):
+            return 0
+        if k + 1 < samples:
+            time.sleep(gap)
+    return max(0, int(statistics.median(counts)))

@@ -165,13 +165,15 @@ class QuadraticTotalLagrangian(Term):
         lines += [f"qC{a}_{c} = 0.0" for a in range(d) for c in range(m)]
         lines += [f"qD{a}{b} = 0.0" for a in range(d) for b in range(d)]
         lines += [f"qsi{a} = Sq[i, {a}]" for a in range(d)]
+        lines.append("qei = eq[i]")
         return "\n".join(lines)
 
     def pass1_pair(self, ctx):
         d, m = ctx.dim, self._m(ctx.dim)
         # the cache holds X_a - X_b (= -X_ab) in pw[d+1:2d+1]; x_b - x_a = -d, v_b - v_a = u
         # a clamped neighbour is seen on its clamp face: X_b + S_b, x_b + S_b (S = 0 elsewhere)
-        lines = [f"qS{a} = Sq[j, {a}] - qsi{a}" for a in range(d)]
+        # (a clamped particle's own fit sees its neighbours where they are: qei = 0)
+        lines = [f"qS{a} = qei * (Sq[j, {a}] - qsi{a})" for a in range(d)]
         lines += [f"qX{a} = qS{a} - pw{d + 1 + a}[k]" for a in range(d)]
         lines += [f"qx{a} = qS{a} - d{a}" for a in range(d)]
         lines += [f"qp{c} = {e}" for c, e in enumerate(_p_exprs(d, [f"qX{a}" for a in range(d)], "inv_h"))]

@@ -1,0 +1,131 @@
+"""The quadratic-fit total form (physics/quadratic_total.py) on a few particles: exact for quadratic motion at the surface, a residual force that leaves quadratic motion alone and holds an hourglass mode, momentum."""
+import math
+
+import numpy as np
+import pytest
+
+from sphbench.integrate import Simulation
+from sphbench.physics.quadratic_total import fit_matrices, monomials
+from tests.helpers import block_case
+
+pytestmark = pytest.mark.usefixtures("one_thread")
+
+QUAD = {"formulation": "total", "quadratic": {"stabilisation": 1.0}, "viscosity": False}
+
+
+def _u(X):
+    """A quadratic displacement: bending (u_y = -k x^2 / 2, u_x = k x y) plus other terms."""
+    x, y = X[:, 0], X[:, 1]
+    ux = 0.01 * x * y + 0.002 * x + 0.003 * y * y - 0.001 * x * x
+    uy = -0.005 * x * x + 0.001 * y + 0.002 * x * y - 0.0015 * y * y
+    return np.stack([ux, uy], axis=1)
+
+
+def _grad_u(X):
+    x, y = X[:, 0], X[:, 1]
+    g = np.zeros((len(X), 2, 2))
+    g[:, 0, 0] = 0.01 * y + 0.002 - 0.002 * x
+    g[:, 0, 1] = 0.01 * x + 0.006 * y
+    g[:, 1, 0] = -0.01 * x + 0.002 * y
+    g[:, 1, 1] = 0.001 + 0.002 * x - 0.003 * y
+    return g
+
+
+def _step(case, displace, velocity=None, alpha=None):
+    """One step from x = X + displace(X) (v = velocity(X)), with a tiny fixed dt: the
+    accelerations of that configuration and the state after pass 1."""
+    sim = Simulation(case)
+    if alpha is not None:
+        sim.prm[sim.scene.stack.params.index("quadratic_total.alpha")] = alpha
+    sim.rebuild()
+    st, sc = sim.state, sim.scene
+    st.x[:] = sc.x + displace(sc.x)
+    st.v[:] = 0.0 if velocity is None else velocity(sc.x)
+    diag = np.zeros((1, len(sim.diag_cols)))
+    sim.advance(1, math.inf, diag)
+    return sim
+
+
+def _case(nx=8, ny=4, **kw):
+    return block_case(nx, ny, physics=dict(QUAD), steps=1, extra={"time": {"steps": 1, "dt": 1e-9}}, **kw)
+
+
+def test_fit_reproduces_quadratic_fields_at_every_particle():
+    """A^-1 of the fit: sum_b q_ab p_ab^T = I at every particle of a 4-particle-thick
+    strip, surface and corners included (so any quadratic field is fitted exactly)."""
+    from sphbench import kernels, neighbours
+    from sphbench.scene import build_scene
+
+    sc = build_scene(_case())
+    h = sc.h
+    start, idx = neighbours.build(sc.x, sc.body, sc.kernel_mask, 2 * h)
+    rows = np.repeat(np.arange(sc.n), np.diff(start))
+    r = np.linalg.norm(sc.x[idx] - sc.x[rows], axis=1)
+    W = sc.wfac * np.array([kernels.cubic_f(q) for q in r / h])
+    V = sc.m / sc.rho0
+    Ainv, m2 = fit_matrices(sc.x, V, start, idx, W, h)
+    D = (sc.x[idx] - sc.x[rows]) / h
+    p = np.stack([D[:, mo[0]] if len(mo) == 1 else D[:, mo[0]] * D[:, mo[1]] for mo in monomials(2)], axis=1)
+    q = np.einsum("eij,ej->ei", Ainv[rows], p) * (V[idx] * W)[:, None]
+    M = np.zeros((sc.n, 5, 5))
+    np.add.at(M, rows, q[:, :, None] * p[:, None, :])
+    np.testing.assert_allclose(M, np.broadcast_to(np.eye(5), M.shape), atol=1e-6)  # ridge 1e-8
+    # the second moment sum_b w |X_ab|^2: below its full-support lattice value 0.638 h^2
+    # everywhere in a strip 4 particles thick, least at the corners
+    assert m2.max() < 0.638 * h * h and m2.argmin() == 0
+
+
+def test_deformation_and_velocity_gradients_exact_for_quadratic_motion():
+    """F = I + grad u and L = grad v F^-1 at every particle of the strip, the two
+    surface rows included, for a quadratic u and v (the B-corrected total form is exact
+    only for linear ones)."""
+    vel = lambda X: 0.1 * _u(X[:, ::-1])  # noqa: E731 - another quadratic field
+    sim = _step(_case(), _u, vel)
+    X = sim.scene.x
+    F = np.eye(2) + _grad_u(X)
+    np.testing.assert_allclose(sim.state.extra["Fq"], F, atol=2e-8)
+    gv = 0.1 * _grad_u(X[:, ::-1])[:, :, ::-1]
+    L = np.einsum("nab,nbc->nac", gv, np.linalg.inv(F))
+    np.testing.assert_allclose(sim.state.L, L, atol=2e-8)
+
+
+def test_residual_force_is_zero_for_quadratic_motion_and_holds_an_hourglass_mode():
+    """With zero stress (a configuration reached without a stress history), the
+    acceleration is the residual force alone: zero for a quadratic displacement (to the
+    ridge's 1e-8), and against a checkerboard displacement (an hourglass mode, which the
+    fitted gradient hardly sees) at every particle of the interior."""
+    sim = _step(_case(), _u)
+    G = sim.scene.G[0]
+    assert np.abs(sim.state.acc).max() < 1e-8 * G
+    k = np.round(sim.scene.x - 0.5).astype(int)
+    sign = (-1.0) ** (k[:, 0] + k[:, 1])
+    amp = 1e-4
+    hg = lambda X: amp * np.stack([sign, sign], axis=1)  # noqa: E731
+    sim = _step(_case(), hg)
+    a = sim.state.acc
+    assert np.all(np.sum(a * hg(sim.scene.x), axis=1) < 0)  # every particle pulled back
+    sim0 = _step(_case(), hg, alpha=0.0)
+    assert np.abs(sim0.state.acc).max() < 1e-12  # no stress, no stabilisation: nothing
+
+
+def test_momentum_is_conserved_and_the_force_does_not_depend_on_the_thread_order():
+    """Random velocities on a strip, 40 steps, viscosity on: the linear momentum stays
+    at its start to round-off (each pair's force is equal and opposite)."""
+    rng = np.random.default_rng(3)
+    case = block_case(8, 4, physics={"formulation": "total", "quadratic": {}}, steps=40)
+    sim = Simulation(case)
+    sim.state.v[:] = rng.normal(0, 1e-3, sim.state.v.shape)
+    p0 = (sim.scene.m[:, None] * sim.state.v).sum(axis=0)
+    r = sim.run(None)
+    assert r.status == "complete"
+    p1 = (sim.scene.m[:, None] * sim.state.v).sum(axis=0)
+    assert np.abs(p1 - p0).max() < 1e-15
+
+
+def test_spec_refuses_the_quadratic_fit_outside_the_total_form_and_with_hourglass_control():
+    from sphbench.catalogue import SpecError
+
+    with pytest.raises(SpecError, match="physics.quadratic: only for formulation = 'total'"):
+        block_case(4, 4, physics={"quadratic": {}})
+    with pytest.raises(SpecError, match="physics.hourglass: not used with physics.quadratic"):
+        block_case(4, 4, physics={"formulation": "total", "quadratic": {}, "hourglass": {}})

@@ -69,7 +69,7 @@ def bounding_box(shape) -> tuple[np.ndarray, np.ndarray]:
         return o, o + np.asarray(shape.size, float)
     if k in ("disc", "ring", "sphere"):
         c = np.asarray(shape.centre, float)
-        r = shape.radius if k == "disc" else shape.outer
+        r = shape.outer if k == "ring" else shape.radius
         return c - r, c + r
     if k == "polygon":
         v = np.asarray(shape.vertices, float)

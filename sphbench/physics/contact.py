@@ -279,7 +279,7 @@ def zone_force(a, b, x, v, m, nrm, nn, par, dt):
 
 @njit(parallel=True, cache=True)
 def contact_forces(x, v, m, dt, acc, body, flag, nrm, nn, cstart, cidx, par):
-    """Add the contact accelerations to acc (gather form)."""
+    """Add the contact accelerations to acc (gather form; par indexed by body, the declared body)."""
     n = x.shape[0]
     for i in prange(n):
         fx = 0.0
@@ -299,56 +299,508 @@ def contact_forces(x, v, m, dt, acc, body, flag, nrm, nn, cstart, cidx, par):
 
 
 @njit(cache=True)
-def contact_step(x, v, m, h, dt, acc, nstart, nidx, body, flag, own, nrm, nn, cstart, cidx, par):
-    """One step of contact: normals of the current positions, then the forces."""
+def contact_step(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, nrm, nn, cstart, cidx, par):
+    """One step of contact: normals of the current positions, then the forces (the
+    parameters by declared body, grp)."""
     surface_normals(x, body, flag, nstart, nidx, h, EXCLUDE_SURFACE, own, nrm, nn)
-    contact_forces(x, v, m, dt, acc, body, flag, nrm, nn, cstart, cidx, par)
+    contact_forces(x, v, m, dt, acc, grp, flag, nrm, nn, cstart, cidx, par)
+
+
+# ---------------------------------------------------------------- 3D kernels
+# The same rules in 3D (docs/CONTACT3D.md): the count thresholds are the same
+# fractions of the 3D full count (92 for h = 1.5 dx), which puts a face particle at
+# 63% (surface), the layer below at 86% (interior), an edge at 39% and a corner at
+# 24% (several normals); every particle of a 2 x 2 column counts at most 21%.
+# Normals of a particle flagged 2 (an edge or corner) are picked at each list rebuild
+# from candidates: its own normal, its surface neighbours' own normals and their sums
+# with its own, and these projected on the plane of a normal already picked. A
+# candidate is a face's normal when no same-body neighbour lies further than
+# OPEN_TOL outside along it; of those more than CORNER_MIN_ANGLE from every normal
+# picked, the next picked is the one with the most neighbours on its plane (within
+# FACE_FLAT), at least FACE_MIN: a lattice face's exact normal beats a tilted one, and
+# the bisector of an edge (only the edge line on its plane) loses to both faces. A
+# particle with one face found keeps its own normal (the steps of a lattice sphere).
+# Between rebuilds the normals turn with the particle's own normal (the rotation that
+# takes its own normal at the rebuild to its own normal now).
+OPEN_TOL = 0.25  # spacings: a candidate normal with a same-body neighbour further outside is not a face's
+FACE_FLAT = 0.1  # spacings: neighbours this close to a candidate's plane count as its face's
+FACE_MIN = 2  # a face has at least this many neighbours on its plane (an edge line has them too)
+NORMALS3 = 3  # an edge has two faces, a corner three
+
+
+@njit(parallel=True, cache=True)
+def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
+    """flag[i] = 0 interior, 1 surface, 2 edge or corner, by same-body neighbour count."""
+    n = x.shape[0]
+    surf = SURFACE_FRACTION * full
+    corner = CORNER_FRACTION * full
+    for i in prange(n):
+        c = 0
+        for k in range(nstart[i], nstart[i + 1]):
+            j = nidx[k]
+            if body[j] != body[i]:
+                continue
+            dx = x[i, 0] - x[j, 0]
+            dy = x[i, 1] - x[j, 1]
+            dz = x[i, 2] - x[j, 2]
+            if dx * dx + dy * dy + dz * dz < supp2:
+                c += 1
+        if c <= corner:
+            flag[i] = 2
+        elif c <= surf:
+            flag[i] = 1
+        else:
+            flag[i] = 0
+
+
+@njit(parallel=True, cache=True)
+def own_normals3(x, body, flag, nstart, nidx, h, own):
+    """Kernel-weighted normal (4.1) of every surface particle over all its same-body
+    neighbours; zero where the sum has no open side (shorter than NORMAL_MIN of its
+    weights)."""
+    n = x.shape[0]
+    supp = 2.0 * h
+    for i in prange(n):
+        own[i, 0] = 0.0
+        own[i, 1] = 0.0
+        own[i, 2] = 0.0
+        if flag[i] == 0:
+            continue
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        sw = 0.0
+        for k in range(nstart[i], nstart[i + 1]):
+            j = nidx[k]
+            if body[j] != body[i]:
+                continue
+            dx = x[i, 0] - x[j, 0]
+            dy = x[i, 1] - x[j, 1]
+            dz = x[i, 2] - x[j, 2]
+            r = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if r == 0.0 or r >= supp:
+                continue
+            w = cubic_f(r / h) / r
+            sx += dx * w
+            sy += dy * w
+            sz += dz * w
+            sw += r * w
+        s = math.sqrt(sx * sx + sy * sy + sz * sz)
+        if s > NORMAL_MIN * sw:
+            own[i, 0] = sx / s
+            own[i, 1] = sy / s
+            own[i, 2] = sz / s
+
+
+@njit(cache=True)
+def _candidate(i, q, x, body, own, nstart, nidx, supp2, c):
+    """Candidate normal q of particle i into c (False when there is none): q = 0 its
+    own normal, 2p + 1 the own normal of its p-th row entry, 2p + 2 that plus its own."""
+    if q == 0:
+        c[0] = own[i, 0]
+        c[1] = own[i, 1]
+        c[2] = own[i, 2]
+        return True
+    p = (q - 1) // 2
+    j = nidx[nstart[i] + p]
+    if body[j] != body[i]:
+        return False
+    ox = own[j, 0]
+    oy = own[j, 1]
+    oz = own[j, 2]
+    if ox == 0.0 and oy == 0.0 and oz == 0.0:
+        return False
+    dx = x[i, 0] - x[j, 0]
+    dy = x[i, 1] - x[j, 1]
+    dz = x[i, 2] - x[j, 2]
+    if dx * dx + dy * dy + dz * dz >= supp2:
+        return False
+    if (q - 1) % 2 == 1:
+        ox += own[i, 0]
+        oy += own[i, 1]
+        oz += own[i, 2]
+    s = math.sqrt(ox * ox + oy * oy + oz * oz)
+    if s < 0.1:
+        return False
+    c[0] = ox / s
+    c[1] = oy / s
+    c[2] = oz / s
+    return True
+
+
+@njit(cache=True)
+def _project(c, p):
+    """c projected on the plane normal to the unit vector p, normalised (False when
+    c is within about 17 deg of p)."""
+    d = c[0] * p[0] + c[1] * p[1] + c[2] * p[2]
+    c[0] -= d * p[0]
+    c[1] -= d * p[1]
+    c[2] -= d * p[2]
+    s = math.sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2])
+    if s < 0.3:
+        return False
+    c[0] /= s
+    c[1] /= s
+    c[2] /= s
+    return True
+
+
+@njit(cache=True)
+def _face_support(i, c, x, body, nstart, nidx, supp2, tol, flat):
+    """How many same-body neighbours of i lie on the plane through x_i normal to c
+    (|r.c| < flat); -1 when one lies further than tol outside along c (c is not the
+    normal of an open face)."""
+    cnt = 0
+    for k in range(nstart[i], nstart[i + 1]):
+        j = nidx[k]
+        if body[j] != body[i]:
+            continue
+        dx = x[j, 0] - x[i, 0]
+        dy = x[j, 1] - x[i, 1]
+        dz = x[j, 2] - x[i, 2]
+        if dx * dx + dy * dy + dz * dz >= supp2:
+            continue
+        rc = dx * c[0] + dy * c[1] + dz * c[2]
+        if rc > tol:
+            return -1
+        if abs(rc) < flat:
+            cnt += 1
+    return cnt
+
+
+@njit(parallel=True, cache=True)
+def corner_normals3(x, body, flag, nstart, nidx, h, dxs, own, own0, ref, nrm, nn):
+    """The normals of every surface particle (one on a face, up to three at edges and
+    corners: rules above). For an edge or corner, own0 keeps the own normal they were
+    picked with and the direction to ref, the same-body neighbour furthest from the
+    line of the own normal (turn_normals3)."""
+    n = x.shape[0]
+    supp2 = 4.0 * h * h
+    tol = OPEN_TOL * dxs
+    flat = FACE_FLAT * dxs
+    cmax = math.cos(CORNER_MIN_ANGLE)
+    for i in prange(n):
+        for a in range(3):
+            own0[i, a] = own[i, a]
+            own0[i, 3 + a] = 0.0
+            nrm[i, 0, a] = own[i, a]
+        ref[i] = -1
+        nn[i] = 0 if own[i, 0] == 0.0 and own[i, 1] == 0.0 and own[i, 2] == 0.0 else 1
+        if nn[i] == 0 or flag[i] != 2:
+            continue
+        bperp = 0.0
+        for k in range(nstart[i], nstart[i + 1]):
+            j = nidx[k]
+            if body[j] != body[i]:
+                continue
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            dz = x[j, 2] - x[i, 2]
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 >= supp2:
+                continue
+            d = dx * own[i, 0] + dy * own[i, 1] + dz * own[i, 2]
+            perp = r2 - d * d
+            if perp > bperp + 1e-12:
+                bperp = perp
+                ref[i] = j
+                own0[i, 3] = dx
+                own0[i, 4] = dy
+                own0[i, 5] = dz
+        c = np.empty(3)
+        best = np.empty(3)
+        ncand = 1 + 2 * (nstart[i + 1] - nstart[i])
+        got = 0
+        for slot in range(NORMALS3):
+            bscore = -1
+            # candidates as they are (pass 0), then projected on the plane of each picked normal
+            for proj in range(got + 1):
+                for q in range(ncand):
+                    if not _candidate(i, q, x, body, own, nstart, nidx, supp2, c):
+                        continue
+                    if proj > 0 and not _project(c, nrm[i, proj - 1]):
+                        continue
+                    far = True
+                    for p in range(got):
+                        if c[0] * nrm[i, p, 0] + c[1] * nrm[i, p, 1] + c[2] * nrm[i, p, 2] >= cmax:
+                            far = False
+                    if not far:
+                        continue
+                    score = _face_support(i, c, x, body, nstart, nidx, supp2, tol, flat)
+                    if score > bscore:
+                        bscore = score
+                        best[0] = c[0]
+                        best[1] = c[1]
+                        best[2] = c[2]
+            if bscore < FACE_MIN:
+                break
+            for a in range(3):
+                nrm[i, slot, a] = best[a]
+            got += 1
+        if got <= 1:  # one face (or none open): the particle keeps its own normal
+            for a in range(3):
+                nrm[i, 0, a] = own[i, a]
+            got = 1
+        nn[i] = got
+
+
+@njit(cache=True)
+def _frame(n, r, F):
+    """Orthonormal frame rows (n, e2, e3) of the unit n and r (e2 along r's part normal
+    to n); False when r is (nearly) along n."""
+    d = r[0] * n[0] + r[1] * n[1] + r[2] * n[2]
+    ux = r[0] - d * n[0]
+    uy = r[1] - d * n[1]
+    uz = r[2] - d * n[2]
+    s = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if s < 1e-6:
+        return False
+    ux /= s
+    uy /= s
+    uz /= s
+    F[0, 0], F[0, 1], F[0, 2] = n[0], n[1], n[2]
+    F[1, 0], F[1, 1], F[1, 2] = ux, uy, uz
+    F[2, 0] = n[1] * uz - n[2] * uy
+    F[2, 1] = n[2] * ux - n[0] * uz
+    F[2, 2] = n[0] * uy - n[1] * ux
+    return True
+
+
+@njit(parallel=True, cache=True)
+def turn_normals3(x, flag, own, own0, ref, nrm, nn):
+    """A face particle's normal is its own normal. The normals of an edge or corner
+    particle turn as its frame does: the frame of its own normal and the direction to
+    one same-body neighbour (ref, picked at the rebuild), own0[:, :3] and own0[:, 3:]
+    at the last step; the rotation is F_now^T F_then, exact for a rigid rotation. A
+    particle whose sum has no open side now keeps its normals."""
+    n = own.shape[0]
+    for i in prange(n):
+        if nn[i] == 0 or own[i, 0] == 0.0 and own[i, 1] == 0.0 and own[i, 2] == 0.0:
+            continue
+        if flag[i] != 2:
+            nrm[i, 0, 0] = own[i, 0]
+            nrm[i, 0, 1] = own[i, 1]
+            nrm[i, 0, 2] = own[i, 2]
+            continue
+        j = ref[i]
+        if j < 0:
+            continue
+        F0 = np.empty((3, 3))
+        F1 = np.empty((3, 3))
+        r1 = np.empty(3)
+        for a in range(3):
+            r1[a] = x[j, a] - x[i, a]
+        if not _frame(own0[i, 0:3], own0[i, 3:6], F0) or not _frame(own[i], r1, F1):
+            continue
+        for q in range(nn[i]):
+            # v' = F1^T (F0 v)
+            c0 = F0[0, 0] * nrm[i, q, 0] + F0[0, 1] * nrm[i, q, 1] + F0[0, 2] * nrm[i, q, 2]
+            c1 = F0[1, 0] * nrm[i, q, 0] + F0[1, 1] * nrm[i, q, 1] + F0[1, 2] * nrm[i, q, 2]
+            c2 = F0[2, 0] * nrm[i, q, 0] + F0[2, 1] * nrm[i, q, 1] + F0[2, 2] * nrm[i, q, 2]
+            for a in range(3):
+                nrm[i, q, a] = F1[0, a] * c0 + F1[1, a] * c1 + F1[2, a] * c2
+        for a in range(3):
+            own0[i, a] = own[i, a]
+            own0[i, 3 + a] = r1[a]
+
+
+@njit(cache=True)
+def tangents3(nx, ny, nz):
+    """Two unit tangents of the unit normal n: t1 = e x n / |e x n| with e the axis
+    least along n (so a face of the lattice gets lattice-aligned tangents), t2 = n x t1."""
+    ax = abs(nx)
+    ay = abs(ny)
+    az = abs(nz)
+    if ax <= ay and ax <= az:  # e = x
+        t1x, t1y, t1z = 0.0, -nz, ny
+    elif ay <= az:  # e = y
+        t1x, t1y, t1z = nz, 0.0, -nx
+    else:  # e = z
+        t1x, t1y, t1z = -ny, nx, 0.0
+    s = math.sqrt(t1x * t1x + t1y * t1y + t1z * t1z)
+    t1x /= s
+    t1y /= s
+    t1z /= s
+    return t1x, t1y, t1z, ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
+
+
+@njit(cache=True)
+def zone_force3(a, b, x, v, m, nrm, nn, par, dt):
+    """Force on b from the zone of surface particle a in 3D: (fx, fy, fz, fn). The
+    zone of one normal is the cube |r.n| < R_contact, |r.t1|, |r.t2| < dx; an edge's
+    or corner's is the intersection of its normals' cubes, and the force acts along
+    the normal of least penetration. Hat weight (1 - |r.t1|/dx)(1 - |r.t2|/dx)."""
+    R = par[P_R]
+    dxs = par[P_DX]
+    rx = x[b, 0] - x[a, 0]
+    ry = x[b, 1] - x[a, 1]
+    rz = x[b, 2] - x[a, 2]
+    best = -1
+    best_rp = 0.0
+    best_w = 0.0
+    for q in range(nn[a]):
+        nx = nrm[a, q, 0]
+        ny = nrm[a, q, 1]
+        nz = nrm[a, q, 2]
+        rp = rx * nx + ry * ny + rz * nz
+        if abs(rp) >= R:
+            return 0.0, 0.0, 0.0, 0.0
+        t1x, t1y, t1z, t2x, t2y, t2z = tangents3(nx, ny, nz)
+        s1 = abs(rx * t1x + ry * t1y + rz * t1z)
+        s2 = abs(rx * t2x + ry * t2y + rz * t2z)
+        if s1 >= dxs or s2 >= dxs:
+            return 0.0, 0.0, 0.0, 0.0
+        if best < 0 or rp > best_rp:
+            best = q
+            best_rp = rp
+            best_w = 1.0 - par[P_HAT] * (1.0 - (1.0 - s1 / dxs) * (1.0 - s2 / dxs))
+    if best < 0:
+        return 0.0, 0.0, 0.0, 0.0
+    nx = nrm[a, best, 0]
+    ny = nrm[a, best, 1]
+    nz = nrm[a, best, 2]
+    ux = v[b, 0] - v[a, 0]
+    uy = v[b, 1] - v[a, 1]
+    uz = v[b, 2] - v[a, 2]
+    un = ux * nx + uy * ny + uz * nz
+    mab = m[a] * m[b] / (m[a] + m[b])
+    k = par[P_K]
+    fn = best_w * (k * (R - best_rp) - 2.0 * par[P_DAMP] * math.sqrt(k * mab) * un)
+    if fn <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    fx = fn * nx
+    fy = fn * ny
+    fz = fn * nz
+    mu = par[P_MU]
+    if mu > 0.0:
+        tx = ux - un * nx
+        ty = uy - un * ny
+        tz = uz - un * nz
+        vt = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if vt > 0.0:
+            ft = mu * fn
+            cap = par[P_STICK] * mab * vt / dt
+            if cap < ft:
+                ft = cap
+            fx -= ft * tx / vt
+            fy -= ft * ty / vt
+            fz -= ft * tz / vt
+    return fx, fy, fz, fn
+
+
+@njit(parallel=True, cache=True)
+def contact_forces3(x, v, m, dt, acc, grp, nrm, nn, cstart, cidx, par):
+    """Add the 3D contact accelerations to acc (gather form; par by group)."""
+    n = x.shape[0]
+    for i in prange(n):
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        for k in range(cstart[i], cstart[i + 1]):
+            j = cidx[k]
+            if nn[i] > 0 and par[grp[i], grp[j], P_ZONES] > 0.0:
+                gx, gy, gz, gn = zone_force3(i, j, x, v, m, nrm, nn, par[grp[i], grp[j]], dt)
+                fx -= gx
+                fy -= gy
+                fz -= gz
+            if nn[j] > 0 and par[grp[j], grp[i], P_ZONES] > 0.0:
+                gx, gy, gz, gn = zone_force3(j, i, x, v, m, nrm, nn, par[grp[j], grp[i]], dt)
+                fx += gx
+                fy += gy
+                fz += gz
+        acc[i, 0] += fx / m[i]
+        acc[i, 1] += fy / m[i]
+        acc[i, 2] += fz / m[i]
+
+
+@njit(cache=True)
+def contact_step3(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, own0, ref, nrm, nn, cstart, cidx, par):
+    """One 3D step of contact: own normals of the current positions, the normals
+    turned with them, then the forces."""
+    own_normals3(x, body, flag, nstart, nidx, h, own)
+    turn_normals3(x, flag, own, own0, ref, nrm, nn)
+    contact_forces3(x, v, m, dt, acc, grp, nrm, nn, cstart, cidx, par)
 
 
 # ---------------------------------------------------------------- the term
 _SOURCE_HASH = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
-ARRAYS = ("c_body", "c_flag", "c_own", "c_nrm", "c_nn", "c_start", "c_index", "c_par")
+ARRAYS = ("c_body", "c_grp", "c_flag", "c_own", "c_nrm", "c_nn", "c_start", "c_index", "c_par")
+ARRAYS3 = ARRAYS + ("c_own0", "c_ref")
 
 
 class Contact(Term):
-    """Penalty contact + friction; lists rebuilt with the kernel list."""
+    """Penalty contact + friction; lists rebuilt with the kernel list. The parameter
+    table is indexed by declared body (``c_grp``: the members of a body array share
+    one row), the same-body tests by member (``c_body``)."""
 
-    def __init__(self, case, cmask, par, cutoff):
+    def __init__(self, case, gmask, par, cutoff):
         # the source hash in the import line renames the generated module when this
         # file changes: numba's cache of the generated step does not see changes to
         # the functions it calls in other modules
-        super().__init__("contact", arrays=ARRAYS,
-                         imports=f"from sphbench.physics.contact import contact_step  # contact.py {_SOURCE_HASH}")
-        self.cmask = cmask
+        fn = "contact_step3" if case.dimension == 3 else "contact_step"
+        super().__init__("contact", arrays=ARRAYS3 if case.dimension == 3 else ARRAYS,
+                         imports=f"from sphbench.physics.contact import {fn}  # contact.py {_SOURCE_HASH}")
+        self.gmask = gmask  # declared bodies in contact
+        self.cmask = member_mask(case, gmask)  # members in contact (the scene's bodies)
         self.par = par
         self.cutoff = cutoff
         self.full = full_count(case.dimension, case.kernel.h_over_dx)
         self.h = case.h
+        self.dx = case.spacing
+        self.dim = case.dimension
 
     def step(self, ctx):
-        return ("contact_step(x, v, m, h, dt, acc, nstart, nidx, c_body, c_flag, c_own, c_nrm, c_nn, "
+        if ctx.dim == 3:
+            return ("contact_step3(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_own0, "
+                    "c_ref, c_nrm, c_nn, c_start, c_index, c_par)")
+        return ("contact_step(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_nrm, c_nn, "
                 "c_start, c_index, c_par)")
 
     def scene_arrays(self, scene) -> dict:
-        n = scene.n
-        return {
+        n, d = scene.n, scene.dim
+        grp = scene.group if scene.group is not None else scene.body
+        out = {
             "c_body": scene.body.astype(np.int64).copy(),
+            "c_grp": grp.astype(np.int64).copy(),
             "c_flag": np.zeros(n, np.int64),
-            "c_own": np.zeros((n, 2)),
-            "c_nrm": np.zeros((n, NORMALS, 2)),
+            "c_own": np.zeros((n, d)),
+            "c_nrm": np.zeros((n, NORMALS if d == 2 else NORMALS3, d)),
             "c_nn": np.zeros(n, np.int64),
             "c_start": np.zeros(n + 1, np.int64),
             "c_index": np.zeros(0, np.int64),
             "c_par": self.par.copy(),
         }
+        if d == 3:
+            out["c_own0"] = np.zeros((n, 6))
+            out["c_ref"] = np.full(n, -1, np.int64)
+        return out
 
     def rebuild(self, sim) -> None:
         st, sc = sim.state, sim.scene
+        ex = st.extra
         start, index = pair_list(st.x, sc.body, self.cmask, self.cutoff + sim.skin)
-        st.extra["c_start"] = start
-        st.extra["c_index"] = index
-        surface_flags(st.x, st.extra["c_body"], sim.nlist[0], sim.nlist[1], 4.0 * self.h * self.h,
-                      float(self.full), st.extra["c_flag"])
+        ex["c_start"] = start
+        ex["c_index"] = index
+        if self.dim == 3:
+            surface_flags3(st.x, ex["c_body"], sim.nlist[0], sim.nlist[1], 4.0 * self.h * self.h,
+                           float(self.full), ex["c_flag"])
+            own_normals3(st.x, ex["c_body"], ex["c_flag"], sim.nlist[0], sim.nlist[1], self.h, ex["c_own"])
+            corner_normals3(st.x, ex["c_body"], ex["c_flag"], sim.nlist[0], sim.nlist[1], self.h, self.dx,
+                            ex["c_own"], ex["c_own0"], ex["c_ref"], ex["c_nrm"], ex["c_nn"])
+        else:
+            surface_flags(st.x, ex["c_body"], sim.nlist[0], sim.nlist[1], 4.0 * self.h * self.h,
+                          float(self.full), ex["c_flag"])
+
+
+def member_mask(case, gmask) -> np.ndarray:
+    """The contact mask between the scene's bodies (a body array's members are bodies
+    of their own, geometry.array_members) from the mask between declared bodies; never
+    a member with itself."""
+    group = np.repeat(np.arange(len(case.bodies)),
+                      [math.prod(b.array.count) if b.array is not None else 1 for b in case.bodies])
+    mm = gmask[group[:, None], group[None, :]]
+    np.fill_diagonal(mm, False)
+    return mm
 
 
 def pair_list(x, body, cmask, cutoff):
@@ -358,29 +810,38 @@ def pair_list(x, body, cmask, cutoff):
     return neighbours.build(x, body, cmask, cutoff)
 
 
+def _row(case, fields, Ea, Eb):
+    dx = case.spacing
+    row = np.zeros(NPAR)
+    row[P_R] = fields.R_contact
+    row[P_K] = fields.stiffness * 2.0 * Ea * Eb / (Ea + Eb) * dx ** (case.dimension - 2)
+    row[P_MU] = fields.mu
+    row[P_STICK] = fields.stick_fraction
+    row[P_HAT] = 1.0 if fields.zone_weight == "hat" else 0.0
+    row[P_DX] = dx
+    row[P_DAMP] = fields.damping
+    return row
+
+
+def _reach(case, R):
+    """The farthest a particle in a zone can be from the zone's particle."""
+    dx = case.spacing
+    return math.hypot(R, dx) if case.dimension == 2 else math.sqrt(R * R + 2.0 * dx * dx)
+
+
 def parameters(case):
-    """(contact mask, per body-pair parameter table, list cutoff without skin)."""
+    """(contact mask, per body-pair parameter table, list cutoff without skin), by
+    declared body: a body array's contact among its members is its diagonal entry."""
     names = [b.name for b in case.bodies]
     nb = len(names)
     cmask = np.zeros((nb, nb), bool)
     par = np.zeros((nb, nb, NPAR))
     reach = 0.0
-    dx = case.spacing
-    d = case.dimension
     for it in case.interactions:
         if it.mode != "contact":
             continue
         a, b = names.index(it.bodies[0]), names.index(it.bodies[1])
-        Ea, Eb = case.bodies[a].material.E, case.bodies[b].material.E
-        k = it.stiffness * 2.0 * Ea * Eb / (Ea + Eb) * dx ** (d - 2)
-        row = np.zeros(NPAR)
-        row[P_R] = it.R_contact
-        row[P_K] = k
-        row[P_MU] = it.mu
-        row[P_STICK] = it.stick_fraction
-        row[P_HAT] = 1.0 if it.zone_weight == "hat" else 0.0
-        row[P_DX] = dx
-        row[P_DAMP] = it.damping
+        row = _row(case, it, case.bodies[a].material.E, case.bodies[b].material.E)
         for p, q in ((a, b), (b, a)):
             cmask[p, q] = True
             par[p, q] = row
@@ -390,12 +851,22 @@ def parameters(case):
                 zones = "first" if held == [True, False] else "second" if held == [False, True] else "both"
             owner = {"both": (a, b), "first": (a,), "second": (b,)}[zones]
             par[p, q, P_ZONES] = 1.0 if p in owner else 0.0
-        reach = max(reach, math.hypot(it.R_contact, dx))
+        reach = max(reach, _reach(case, it.R_contact))
+    for a, body in enumerate(case.bodies):
+        arr = body.array
+        if arr is None or arr.mode != "contact":
+            continue
+        E = body.material.E
+        cmask[a, a] = True
+        par[a, a] = _row(case, arr, E, E)
+        par[a, a, P_ZONES] = 1.0  # members are alike: both zones, as the thesis
+        reach = max(reach, _reach(case, arr.R_contact))
     return cmask, par, reach
 
 
 def build(case):
-    if not any(it.mode == "contact" for it in case.interactions):
+    if not (any(it.mode == "contact" for it in case.interactions)
+            or any(b.array is not None and b.array.mode == "contact" for b in case.bodies)):
         return None
     cmask, par, reach = parameters(case)
     return Contact(case, cmask, par, reach)

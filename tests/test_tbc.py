@@ -1,0 +1,80 @@
+"""The A.15 cases (catalogue/tbc.toml, tbc_block.toml, hertz_sphere.toml): the
+Appendix's particle count, and a coarse few-column indentation that loads and unloads."""
+import numpy as np
+import pytest
+
+from sphbench import catalogue, geometry
+from sphbench.integrate import Simulation
+
+pytestmark = pytest.mark.usefixtures("one_thread")
+
+
+def test_tbc_counts_match_the_appendix():
+    case = catalogue.resolve("tbc", "appendix")
+    cols = geometry.array_members(case.body("columns"), case.spacing, 3)
+    assert len(cols) == 165
+    assert sum(len(p) for _, p in cols) == 52800
+    # the block baseline has the same particle count and height
+    block = catalogue.resolve("tbc_block")
+    assert len(geometry.body_points(block.body("block").geometry, 1.0, 3)) == 52800
+    # the indenter's lowest layer (a lattice disc of radius 6.2: the sphere's flat
+    # bottom facet) sits R_contact above the columns' top row, centred over the central
+    # column (7, 5) and on its lattice
+    ind = geometry.body_points(case.body("indenter").geometry, 1.0, 3)
+    low = ind[ind[:, 2] == ind[:, 2].min()]
+    centre = [p for nm, p in cols if nm == "columns[7,5,0]"][0]
+    top = centre[centre[:, 2] == centre[:, 2].max()]
+    assert low[:, 2].min() - top[:, 2].max() == pytest.approx(1.0)
+    np.testing.assert_allclose(low[:, :2].mean(0), top[:, :2].mean(0), atol=1e-9)
+    assert np.isin(np.round(top[:, 0], 9), np.round(low[:, 0], 9)).all()
+
+
+def _coarse(mu=0.0):
+    """3 x 3 columns of 2 x 2 x 10 under a sphere cap R 5 over the middle column, 10x
+    faster than the Appendix (0.01c), down 1.5 and back."""
+    over = {
+        "bodies": {
+            "columns": {"geometry": {"shape": {"size": [2.0, 2.0, 10.0]}},
+                        "array": {"count": [3, 3, 1], "mu": mu}},
+            "indenter": {"geometry": {"lattice_offset": [0.52, 0.52, 0.5],
+                                      "shape": {"centre": [3.02, 3.02, 14.5], "radius": 5.0},
+                                      "subtract": [{"kind": "box", "origin": [-10.0, -10.0, 13.0],
+                                                    "size": [30.0, 30.0, 10.0]}]}},
+        },
+        "conditions": {"0": {"velocity": [0.0, 0.0, -0.0116],
+                             "schedule": [[0.0, 1.0], [129.3, 1.0], [129.3, -1.0], [258.6, -1.0]]}},
+        "time": {"t_end": 258.6},
+        "output": {"frames": 4, "diagnostics_every": 1},
+    }
+    return catalogue.resolve("tbc", "appendix", over)
+
+
+@pytest.mark.slow
+def test_coarse_columns_load_and_unload():
+    res = Simulation(_coarse()).run(None)
+    assert res.status == "complete"
+    ds = res.dataset
+    t = ds.time_of_step.values
+    P = ds.force_indenter_z.values  # the columns push the indenter up
+    peak = P[np.abs(t - 129.3) < 10].mean()
+    assert peak > 0.0
+    # the load grows with depth while loading ...
+    early = P[(t > 40) & (t < 60)].mean()
+    assert 0.0 <= early < peak
+    # ... and has all but gone once the indenter is back where it started: below 10%
+    # of the peak (measured 5%; what is left is the columns' vibration, set off by an
+    # indenter started at 10 times the Appendix's speed: the first contact is an impact
+    # of impedance rho c v per particle, 0.39 of the load at t = 2)
+    assert abs(P[t > 250].mean()) < 0.10 * peak
+    # the columns buckled (a depth of 1.5 is 15% of their length; their tops were moved
+    # sideways by up to 3.5 and still swing by about 1 at the end) but held together and
+    # to their base: the base rows did not move, and every particle's nearest particle
+    # of its own column is within 1.5 spacings
+    x0, x = ds.position.values[0], ds.position.values[-1]
+    body = ds.body.values
+    base = (body < 9) & (x0[:, 2] < 3.0)
+    np.testing.assert_array_equal(x[base], x0[base])
+    for k in range(9):
+        p = x[body == k]
+        d = np.linalg.norm(p[:, None] - p[None], axis=2) + 1e9 * np.eye(len(p))
+        assert d.min(1).max() < 1.5

@@ -106,13 +106,14 @@ def test_sphere_normals_against_radial():
     r = np.linalg.norm(p, axis=1)
     # the outer shell is surface, the centre is not
     assert surf[r > R - 0.5].all() and not surf[r < R - 3.0].any()
-    # the outermost particles carry a normal within 25 degrees of the radial direction
-    # (the lattice steps of a sphere R 8; measured: largest 21.4 deg, mean 7.0)
+    # the outermost particles carry one normal within 15 degrees of the radial direction
+    # (the lattice steps of a sphere R 8; measured: largest 13.6 deg, mean 7.5)
     out = (r > R - 0.9) & (nn > 0)
     assert out.sum() > 0.95 * (r > R - 0.9).sum()
     cosang = np.einsum("ij,ij->i", nrm[out, 0], p[out] / r[out, None])
     ang = np.degrees(np.arccos(np.clip(cosang, -1, 1)))
-    assert ang.max() < 25.0 and ang.mean() < 10.0
+    assert ang.max() < 15.0 and ang.mean() < 8.0
+    assert (nn[out] == 1).all()
 
 
 def test_normals_turn_with_the_body():

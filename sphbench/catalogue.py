@@ -195,7 +195,7 @@ def format_validation(err: ValidationError, source: str, data: dict) -> str:
                     item = node[part]
                     # show bodies by name rather than index where we can
                     name = item.get("name") if isinstance(item, dict) else None
-                    loc.append(name if isinstance(name, str) and name.strip() else str(part))
+                    loc.append(_shown(name) if isinstance(name, str) and name.strip() else str(part))
                     node = item
                 else:
                     loc.append(str(part))
@@ -208,7 +208,7 @@ def format_validation(err: ValidationError, source: str, data: dict) -> str:
             elif node is not None and not isinstance(node, (dict, list)):
                 continue  # a scalar's union branch (float, literal)
             else:
-                loc.append(str(part))
+                loc.append(_shown(str(part)))
                 node = node.get(part) if isinstance(node, dict) else None
         msg = e["msg"].removeprefix("Value error, ")
         if e["type"] == "extra_forbidden":
@@ -221,6 +221,13 @@ def format_validation(err: ValidationError, source: str, data: dict) -> str:
         msg = _one_line(" or ".join(msgs))
         lines.append(f"{source}: {field}: {msg}" if field else f"{source}: {msg}")
     return "\n".join(lines)
+
+
+def _shown(key: str) -> str:
+    """A key as part of a dotted field name: quoted when empty or when it holds a dot,
+    a colon, a space or a control character."""
+    plain = key and not any(c in key for c in ".: \"'") and key.isprintable()
+    return key if plain else json.dumps(key)
 
 
 # the tags of the spec's tagged unions (spec.Shape, spec.Condition, spec.Damage): they

@@ -68,8 +68,25 @@ def version_callback(value: bool):
 
 @app.callback()
 def main(version: bool = typer.Option(False, "--version", callback=version_callback, is_eager=True,
-                                      help="Print the version and exit.")):
-    pass
+                                      help="Print the version and exit."),
+         catalogue: Optional[List[Path]] = typer.Option(
+             None, "--catalogue", help="a folder of your own cases (*.toml, sweeps/*.toml), searched before the "
+             "built-in catalogue; repeatable; the same as $SPHBENCH_CATALOGUE (folders separated by "
+             "':'). `sphbench init DIR` makes one from the built-in catalogue")):
+    import os
+
+    from .catalogue import ENV_CATALOGUE, check_user_catalogues
+
+    try:
+        check_user_catalogues()
+    except SpecError as e:
+        fail(str(e))
+    for d in catalogue or []:
+        if not d.is_dir():
+            fail(f"--catalogue: {d} is not a folder")
+    if catalogue:  # through the environment, so that sweep worker processes see it too
+        old = [d for d in os.environ.get(ENV_CATALOGUE, "").split(os.pathsep) if d]
+        os.environ[ENV_CATALOGUE] = os.pathsep.join([str(d.resolve()) for d in catalogue] + old)
 
 
 @app.command("list")
@@ -108,14 +125,20 @@ def show(case: str = typer.Argument(..., help="case name or path to a TOML file"
 
 
 @app.command()
-def validate(paths: Optional[List[str]] = typer.Argument(None, help="TOML files or case names (default: whole catalogue)"),
+def validate(paths: Optional[List[str]] = typer.Argument(None, help="TOML files, case names or sweep names "
+                                                        "(default: the whole catalogue, sweeps included)"),
              allow_large: bool = ALLOW_LARGE):
-    """Validate case specs (and build their particles); one line per problem, each naming
-    its file; non-zero exit if any is bad."""
+    """Validate case specs (and build their particles) and sweeps (every point); one line per
+    problem, each naming its file; non-zero exit if any is bad."""
     from .catalogue import source_name
     from .sizes import check
+    from .sweep import expand, sweep_paths
 
-    items = paths or [str(p) for p in case_paths().values()]
+    sweeps = sweep_paths()
+    known = case_paths()
+    items = paths or [str(p) for p in known.values()]
+    sweep_items = [n for n in (paths or sweeps) if n in sweeps and (not paths or n not in known)]
+    items = [i for i in items if i not in sweep_items]
     bad = 0
     for item in items:
         source = item
@@ -137,6 +160,14 @@ def validate(paths: Optional[List[str]] = typer.Argument(None, help="TOML files 
             bad += 1
             for line in str(e).splitlines():
                 typer.echo(f"error {line if line.startswith(source + ':') else source + ': ' + line}", err=True)
+    for name in sweep_items:  # every point resolved, size-checked and built (sweep.expand)
+        try:
+            _, pts = expand(name, None, allow_large)
+            typer.echo(f"ok    sweep {name}: {len(pts)} points")
+        except (SpecError, ValueError) as e:
+            bad += 1
+            for line in str(e).splitlines():
+                typer.echo(f"error {sweeps[name].name}: {line}", err=True)
     if bad:
         raise typer.Exit(1)
 
@@ -404,6 +435,34 @@ def docs(reports: Path = typer.Option(Path("reports"), "--reports",
         typer.echo(f"docs: {target} ({len(out.used)} reports, {len(out.missing)} figures not measured)")
     if strict and out.missing:
         raise typer.Exit(1)
+
+
+@app.command()
+def init(folder: Path = typer.Argument(..., help="folder to create (or an empty one) for your own copy"),
+         force: bool = typer.Option(False, "--force", help="overwrite files of the same name already there")):
+    """Copy the built-in catalogue (cases and sweeps/) into FOLDER to edit. Use it with
+    `sphbench --catalogue FOLDER ...` or `export SPHBENCH_CATALOGUE=FOLDER`: its cases and sweeps
+    are found by name before the built-in ones."""
+    import shutil
+
+    from .catalogue import CATALOGUE
+
+    files = sorted(CATALOGUE.glob("*.toml")) + sorted(CATALOGUE.glob("sweeps/*.toml"))
+    if folder.exists() and not folder.is_dir():
+        fail(f"init: {folder} is a file, not a folder")
+    clash = [f.relative_to(CATALOGUE) for f in files if (folder / f.relative_to(CATALOGUE)).exists()]
+    if clash and not force:
+        fail(f"init: {folder} already has {len(clash)} of the catalogue's files (e.g. {clash[0]}); "
+             f"--force overwrites them")
+    try:
+        (folder / "sweeps").mkdir(parents=True, exist_ok=True)
+        for f in files:
+            shutil.copyfile(f, folder / f.relative_to(CATALOGUE))
+    except OSError as e:
+        fail(f"init: {folder}: {e.strerror or e}")
+    n_sweeps = sum(1 for f in files if f.parent.name == "sweeps")
+    typer.echo(f"{folder}: {len(files) - n_sweeps} cases and {n_sweeps} sweeps copied from {CATALOGUE}; "
+               f"use them with: sphbench --catalogue {folder} list  (or export SPHBENCH_CATALOGUE={folder})")
 
 
 @app.command()

@@ -23,6 +23,7 @@ parameters, status, steps, wall time and run path.
 from __future__ import annotations
 
 import itertools
+import multiprocessing
 import os
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
@@ -252,7 +253,9 @@ def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set
     where = f"{jobs} processes" if executor is None else getattr(executor, "description", type(executor).__name__)
     echo(f"sweep {name}: {len(points)} points validated; {where} x {threads} threads")
     own = executor is None
-    ex = executor or ProcessPoolExecutor(max_workers=jobs)
+    # spawned, not forked: a fork of a process whose numba threads already ran (OpenMP)
+    # is terminated at once, and every point would fail
+    ex = executor or ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
     results = {}
     try:
         if ship:

@@ -41,6 +41,13 @@ def _cases(case: str, variant, set_, spec, allow_large: bool | None = False):
         fail(str(e))
 
 
+def _source(name) -> str:
+    """How error lines name a case's file (catalogue.source_name)."""
+    from .catalogue import source_name
+
+    return source_name(find_case(str(name)), str(name))
+
+
 def _count(option: str, value, lo: int = 1, hi: int | None = None):
     """A CLI count within [lo, hi], or a one-line error naming the option."""
     if value is not None and not (lo <= value <= (hi if hi is not None else value)):
@@ -201,7 +208,7 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
         try:
             n = build_scene(c).n
         except ValueError as e:
-            fail(f"{c.name}{f' variants.{c.variant}' if c.variant else ''}: {e}")
+            fail(f"{_source(spec or case)}: {f'variants.{c.variant}: ' if c.variant else ''}{e}")
         typer.echo(f"{label}: {n} particles", err=True)
         try:
             out = _run_with_progress(c, label, force, quiet, resume)

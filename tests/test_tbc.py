@@ -5,6 +5,7 @@ import pytest
 
 from sphbench import catalogue, geometry
 from sphbench.integrate import Simulation
+from sphbench.report.tbc import analyse
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -70,6 +71,13 @@ def test_coarse_columns_load_and_unload():
     # sideways by up to 3.5 and still swing by about 1 at the end) but held together and
     # to their base: the base rows did not move, and every particle's nearest particle
     # of its own column is within 1.5 spacings
+    # the report's measures of the same run: the displacement integrated from the
+    # schedule reaches the depth and comes back, the residual ratio is the load above
+    r = analyse(ds)
+    assert r["depth_reached"] == pytest.approx(1.5, abs=0.01)
+    assert abs(r["_d"][-1]) < 0.01
+    assert r["residual_load_ratio"] == pytest.approx(P[t >= t[-1] - 0.02 * t[-1]].mean() / P[: r["_k"] + 1].max())
+    assert np.isfinite(r["loop_area"])
     x0, x = ds.position.values[0], ds.position.values[-1]
     body = ds.body.values
     base = (body < 9) & (x0[:, 2] < 3.0)

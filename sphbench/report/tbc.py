@@ -1,0 +1,249 @@
+"""The thermal barrier coating report (A.15, thesis Ch. 7; docs/CONTACT3D.md): load against indenter
+displacement of the column array, its solid-block baseline and the Hertz sphere check, the gap and friction
+sweeps, and plan and side views of the columns at peak load.
+
+JSON keys (reports/tbc.json), lists in sweep order:
+    gap_ratio, load_at_one_width_gap        w/t of the tbc_gap points and their load at a depth of one column width
+    mu, load_at_one_width_mu                 mu of the tbc_friction points and their load at one column width
+    dissipated_energy_mu                     the load-unload loop's area (integral of P d delta, loading minus
+                                             unloading) of each tbc_friction point
+    tbc_over_block_at_one_width              the tbc case's load at one column width over tbc_block's
+    residual_load_ratio                      the tbc case (mu 0): mean load over the last 2% of the cycle (back at
+                                             the start) over the peak load
+    hertz_sphere_error                       hertz_sphere: RMS of (P - P_Hertz) over the RMS of P_Hertz, loading,
+                                             delta up to 1 spacing; P_Hertz = 4/3 E* sqrt(R) delta^1.5, E* = E/(1-nu^2)
+    particles, cycle_wall_seconds, cycle_particle_steps_per_second   of the tbc case's run
+    runs                                     per run: peak load, load at one width, residual ratio, loop area
+Loads are the contact force on the indenter (the force_indenter_<axis> of the run, the indenter's particles'
+sum of m a before its velocity is prescribed); the displacement is the prescribed motion integrated from the
+spec. A load "at one width" is the mean over the loading branch for delta within 0.1 spacings of the width.
+"""
+from __future__ import annotations
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from ..reference.analytic import hertz_sphere_load
+from ..runs import case_of, catalogue_runs
+from . import register
+from .common import pdf_pages, save_page, write_json
+from .inputs import sweep_runs
+
+
+class Settings(BaseModel):
+    """The [report] table of the tbc cases: the indenter and the indented body, the column width, the depth."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+    indenter: str = "indenter"
+    columns: str = "columns"
+    column_width: float = 2.0
+    depth: float = 3.0
+    radius: float | None = None
+
+
+def _settings(case) -> Settings:
+    return Settings(**(case.report or {}))
+
+
+def displacement(case, t: np.ndarray) -> np.ndarray:
+    """The indenter's displacement into the body (along -axis of the last dimension) at times t,
+    from its velocity condition and schedule."""
+    s = _settings(case)
+    cond = next(c for c in case.conditions if c.kind == "velocity" and c.body == s.indenter)
+    v = -float(cond.velocity[case.dimension - 1])
+    sched = cond.schedule or [(0.0, 1.0)]
+    grid = np.linspace(0.0, float(np.max(t)) if len(t) else 0.0, 20001)
+    ts = np.array([p[0] for p in sched])
+    fs = np.array([p[1] for p in sched])
+    # a repeated time is a jump: evaluate just after it (np.interp takes the last value at a repeated x)
+    fac = np.interp(grid, ts, fs, left=fs[0], right=fs[-1])
+    d = np.concatenate([[0.0], np.cumsum(0.5 * (fac[1:] + fac[:-1]) * np.diff(grid))]) * v
+    return np.interp(t, grid, d)
+
+
+def analyse(ds) -> dict:
+    """Measures of one run: the load-displacement curve and what the keys need."""
+    case = case_of(ds)
+    s = _settings(case)
+    ax = "xyz"[case.dimension - 1]
+    t = ds.time_of_step.values
+    P = ds[f"force_{s.indenter}_{ax}"].values
+    d = displacement(case, t)
+    k = int(np.argmax(d))
+    load, unload = slice(0, k + 1), slice(k, None)
+    near = np.abs(d[load] - s.column_width) < 0.1
+    at_width = float(P[load][near].mean()) if near.any() else float("nan")
+    peak = float(np.max(P[load])) if k > 0 else float("nan")
+    tail = t >= t[-1] - 0.02 * (t[-1] - t[0])
+    back = bool(d[-1] < 0.05 * max(d[k], 1e-12))
+    area = float(np.trapezoid(P[load], d[load]) - np.trapezoid(P[unload][::-1], d[unload][::-1])) if back else float("nan")
+    out = {
+        "variant": case.variant, "particles": int(ds.attrs.get("particles", len(ds.mass))),
+        "steps": int(ds.attrs.get("steps", 0)), "wall_seconds": float(ds.attrs.get("wall_seconds", float("nan"))),
+        "status": ds.attrs.get("status"), "peak_load": peak, "depth_reached": float(d[k]),
+        "load_at_one_width": at_width,
+        "residual_load_ratio": float(P[tail].mean() / peak) if back and peak > 0 else float("nan"),
+        "loop_area": area,
+        "_t": t, "_d": d, "_P": P, "_k": k,
+    }
+    ps = out["particles"] * out["steps"] / out["wall_seconds"] if out["wall_seconds"] > 0 else float("nan")
+    out["particle_steps_per_second"] = ps
+    return out
+
+
+def hertz_error(res: dict, case) -> tuple[float, np.ndarray, np.ndarray]:
+    """(relative RMS error against Hertz for delta <= 1 on loading, delta, P_Hertz)."""
+    s = _settings(case)
+    body = case.body(s.columns)
+    E, nu = body.material.E, body.material.nu
+    d, P, k = res["_d"], res["_P"], res["_k"]
+    sel = (np.arange(len(d)) <= k) & (d > 0) & (d <= 1.0)
+    ph = hertz_sphere_load(E / (1.0 - nu * nu), s.radius, d[sel])
+    return float(np.sqrt(np.mean((P[sel] - ph) ** 2)) / np.sqrt(np.mean(ph ** 2))), d[sel], ph
+
+
+def _gap_ratio(ds) -> float:
+    case = case_of(ds)
+    s = _settings(case)
+    return float(case.body(s.columns).array.gap[0] / s.column_width)
+
+
+def _mu(ds) -> float:
+    case = case_of(ds)
+    return float(case.body(_settings(case).columns).array.mu)
+
+
+# ---------------------------------------------------------------- pages
+def _curve_page(curves, title):
+    import matplotlib.pyplot as plt
+
+    if not curves:
+        return None
+    fig, axs = plt.subplots(1, 1, figsize=(7, 5))
+    for label, r, extra in curves:
+        k = r["_k"]
+        line, = axs.plot(r["_d"][:k + 1], r["_P"][:k + 1], lw=0.8, label=f"{label} loading")
+        axs.plot(r["_d"][k:], r["_P"][k:], lw=0.8, ls="--", color=line.get_color(), label=f"{label} unloading")
+        if extra is not None:
+            axs.plot(extra[0], extra[1], "k:", lw=1.5, label=extra[2])
+    axs.set_xlabel("indenter displacement delta (spacings)")
+    axs.set_ylabel("load P")
+    axs.grid(alpha=0.3)
+    axs.legend(fontsize=7)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _trend_page(x, y, xlabel, ylabel, title):
+    import matplotlib.pyplot as plt
+
+    if not x:
+        return None
+    fig, axs = plt.subplots(1, 1, figsize=(6, 4.5))
+    axs.plot(x, y, "o-")
+    axs.set_xlabel(xlabel)
+    axs.set_ylabel(ylabel)
+    axs.grid(alpha=0.3)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _views_page(ds, r, title):
+    """Plan view (one square per column, coloured by its largest lateral displacement) and side view
+    (the particles of the central row of columns, coloured by their lateral displacement) at peak load."""
+    import matplotlib.pyplot as plt
+
+    case = case_of(ds)
+    s = _settings(case)
+    ft = ds.time.values
+    f = int(np.argmin(np.abs(ft - r["_t"][r["_k"]])))
+    x0, x = ds.position.values[0], ds.position.values[f]
+    lat = np.hypot(x[:, 0] - x0[:, 0], x[:, 1] - x0[:, 1])
+    names = list(ds.attrs.get("body_names", []))
+    body = ds.body.values
+    cols = [i for i, nm in enumerate(names) if nm.startswith(s.columns + "[")]
+    if not cols:
+        return None
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 5), gridspec_kw={"width_ratios": [1, 1.3]})
+    cx = np.array([x0[body == c, 0].mean() for c in cols])
+    cy = np.array([x0[body == c, 1].mean() for c in cols])
+    cm = np.array([lat[body == c].max() for c in cols])
+    sc = a1.scatter(cx, cy, c=cm, marker="s", s=60, cmap="viridis")
+    fig.colorbar(sc, ax=a1, label="largest lateral displacement of the column")
+    a1.set_aspect("equal")
+    a1.set_xlabel("x")
+    a1.set_ylabel("y")
+    a1.set_title(f"plan view at peak load (t = {ft[f]:.0f})", fontsize=8)
+    ymid = np.median(cy)
+    row = np.isin(body, [c for c, yy in zip(cols, cy) if abs(yy - ymid) < 1.5])
+    sc2 = a2.scatter(x[row, 0], x[row, 2], c=lat[row], s=3, cmap="viridis")
+    ind = np.isin(body, [i for i, nm in enumerate(names) if nm == s.indenter])
+    a2.scatter(x[ind, 0], x[ind, 2], s=2, color="0.6")
+    fig.colorbar(sc2, ax=a2, label="lateral displacement")
+    a2.set_xlabel("x")
+    a2.set_ylabel("z")
+    a2.set_title("side view: the central row of columns", fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+@register("tbc", settings=Settings, cases=["tbc", "tbc_block", "hertz_sphere"], sweeps=["tbc_gap", "tbc_friction"])
+def report(name: str, out_dir):
+    tbc = catalogue_runs("tbc")
+    block = catalogue_runs("tbc_block")
+    hertz = catalogue_runs("hertz_sphere")
+    gaps = sweep_runs("tbc_gap")
+    fric = sweep_runs("tbc_friction")
+    if not (tbc or block or hertz or gaps or fric):
+        raise FileNotFoundError("no complete run of tbc, tbc_block, hertz_sphere or their sweeps: "
+                                "run `sphbench run hertz_sphere` (or tbc, tbc_block, `sphbench sweep tbc_gap`) first")
+    res = {f"tbc/{v}": analyse(ds) for v, ds in tbc.items()}
+    res.update({f"tbc_block/{v}": analyse(ds) for v, ds in block.items()})
+    res.update({f"hertz_sphere/{v}": analyse(ds) for v, ds in hertz.items()})
+    gap_res = [(_gap_ratio(ds), analyse(ds)) for _, ds in gaps]
+    mu_res = [(_mu(ds), analyse(ds)) for _, ds in fric]
+    base = res.get("tbc/appendix")
+    blk = next((r for k, r in res.items() if k.startswith("tbc_block/")), None)
+    out = {
+        "gap_ratio": [g for g, _ in gap_res],
+        "load_at_one_width_gap": [r["load_at_one_width"] for _, r in gap_res],
+        "mu": [m for m, _ in mu_res],
+        "load_at_one_width_mu": [r["load_at_one_width"] for _, r in mu_res],
+        "dissipated_energy_mu": [r["loop_area"] for _, r in mu_res],
+        "tbc_over_block_at_one_width": (base["load_at_one_width"] / blk["load_at_one_width"]
+                                        if base and blk else None),
+        "residual_load_ratio": base["residual_load_ratio"] if base else None,
+        "hertz_sphere_error": None,
+        "particles": base["particles"] if base else None,
+        "cycle_wall_seconds": base["wall_seconds"] if base else None,
+        "cycle_particle_steps_per_second": base["particle_steps_per_second"] if base else None,
+    }
+    hz = None
+    if hertz:
+        v, ds = next(iter(hertz.items()))
+        err, dh, ph = hertz_error(res[f"hertz_sphere/{v}"], case_of(ds))
+        out["hertz_sphere_error"] = err
+        hz = (dh, ph, "Hertz 4/3 E* sqrt(R) delta^1.5")
+    out["runs"] = {k: {q: val for q, val in r.items() if not q.startswith("_")} for k, r in res.items()}
+    pdf = out_dir / f"{name}.pdf"
+    with pdf_pages(pdf) as pages:
+        save_page(pages, _curve_page([(k, r, None) for k, r in res.items() if k.startswith(("tbc/", "tbc_block/"))],
+                                     "A.15 load against indenter displacement: columns (mu 0, mu 0.2) and the solid "
+                                     "block (Figs 7.5a, 7.7)"))
+        if hertz:
+            save_page(pages, _curve_page([(k, r, hz) for k, r in res.items() if k.startswith("hertz_sphere/")],
+                                         f"hertz_sphere: relative RMS error against Hertz for delta <= 1: "
+                                         f"{out['hertz_sphere_error']:.3f}"))
+        save_page(pages, _trend_page(out["gap_ratio"], out["load_at_one_width_gap"], "gap ratio w/t",
+                                     "load at a depth of one column width", "Fig. 7.6: load against gap ratio (mu 0)"))
+        save_page(pages, _trend_page(out["mu"], out["load_at_one_width_mu"], "mu",
+                                     "load at a depth of one column width", "Fig. 7.8: load against mu (w/t 0.01)"))
+        save_page(pages, _trend_page(out["mu"], out["dissipated_energy_mu"], "mu", "energy dissipated per cycle",
+                                     "loop area against mu (w/t 0.01)"))
+        for v, ds in tbc.items():
+            save_page(pages, _views_page(ds, res[f"tbc/{v}"], f"tbc/{v}: columns at peak load (Fig. 7.4)"))
+    js = write_json(out_dir / f"{name}.json", out)
+    return pdf, js

@@ -1,0 +1,1 @@
+"""The built-in catalogue: cases (*.toml) and sweeps (sweeps/*.toml), installed as the package data sphbench._catalogue."""

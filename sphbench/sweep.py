@@ -1,5 +1,6 @@
 """Sweeps: a grid of overrides over a base case, every point validated before
-any runs, points run on a ``concurrent.futures`` executor (local processes).
+any runs, points run on a ``concurrent.futures`` executor (local processes, or a Dask
+cluster's: dask_executor, with the results shipped back and stored here).
 
 A sweep file (``catalogue/sweeps/NAME.toml``)::
 

@@ -84,7 +84,5 @@ def run(case: str, variant: str | None = None, overrides: dict | None = None, se
         names = ", ".join(c.variant for c in cases)
         raise SpecError(f"variant: case {cases[0].name!r} has variants ({names}); pass variant=")
     set_threads(threads)
-    res = run_case(cases[0], force=force, save=save)
-    if isinstance(res, Path):
-        return open_run(res)
-    return res.dataset if not save else open_run(res.path)
+    res = run_case(cases[0], force=force, save=save)  # runner.Outcome: reused or ran
+    return open_run(res.path) if save else res.dataset

@@ -5,8 +5,9 @@ estimate first and refuse a case above the memory this machine has available, or
 an absurd number of steps, naming the field that makes it so (``--allow-large`` lets
 it through); ``sphbench show`` prints it. The figures are estimates:
 
-* particles: each body's bounding-box lattice times the fraction of a coarse sample of
-  that box the shape (minus its cut-outs) covers, times the members of a body array;
+* particles: the lattice cells of each body's bounding box times the fraction of a coarse
+  sample of that box the shape (minus its cut-outs) covers, times the members of a body
+  array;
 * memory: ``BYTES_PER_PARTICLE`` plus ``BYTES_PER_NEIGHBOUR`` per kernel neighbour for
   the state and the lists, the frames kept in memory (every stored field, twice: the
   frames and the dataset written from them), the per-step diagnostics rows, and the
@@ -108,10 +109,11 @@ def estimate(case: Case) -> Estimate:
         if reach / dx > MAX_SPACINGS:
             raise SpecError(f"bodies.{b.name}.geometry: coordinates up to {reach:.3g} lie beyond 2^40 spacings "
                             f"of {dx:g} from 0, where the lattice cannot tell its points apart; move the body")
-        box = float(np.prod((hi - lo) / dx + 3.0))  # the lattice of the bounding box, one point of margin
+        box = float(np.prod((hi - lo) / dx + 3.0))  # the lattice built over the bounding box, with margins
+        cells = float(np.prod(np.maximum((hi - lo) / dx, 1.0)))  # lattice cells in the bounding box
         members = float(np.prod(b.array.count)) if getattr(b, "array", None) is not None else 1.0
         frac = _fill_fraction(g.shape, g.subtract, lo, hi, d) if box < 1e15 else 1.0
-        n = box * frac * members
+        n = cells * frac * members
         per_body[b.name] = n
         particles += n
         lattice = max(lattice, box)

@@ -1,8 +1,10 @@
 """Case specifications: strict pydantic models of a TOML case file.
 
-Every model forbids unknown keys and is frozen. Cross-field checks (bodies named
-by conditions and interactions exist, vectors have ``dimension`` components, a
-fixed ``dt`` is below the stable limit) live on :class:`Case`. Lengths are in the
+Every model forbids unknown keys and is frozen, and its numbers are strict and finite
+(:class:`Strict`: no string or bool becomes a number, no inf or nan). A ``Vector`` has
+``dimension`` components (checked in the validation context). Cross-field checks
+(bodies named by conditions and interactions exist, one interaction per pair, a fixed
+``dt`` below the stable limit and the frame interval) live on :class:`Case`. Lengths are in the
 case's own units; particles sit on a lattice of ``spacing``.
 """
 from __future__ import annotations

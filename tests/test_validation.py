@@ -127,7 +127,7 @@ def test_size_estimate_refuses_an_absurd_spacing_before_allocating():
 
     plate = resolve("plate_hole", "appendix")
     est = sizes.estimate(plate)
-    assert 6084 <= est.particles < 1.2 * 6084  # 80 x 80 minus the hole: 6084 particles
+    assert est.particles == pytest.approx(6084, rel=0.05)  # 80 x 80 minus the hole: 6084 particles
     huge = resolve("plate_hole", "appendix", {"spacing": 1e-4})
     assert sizes.estimate(huge).particles > 5e11
     with pytest.raises(SpecError, match=r"^plate_hole.toml: spacing: the case needs about .* of memory"):

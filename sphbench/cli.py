@@ -185,7 +185,7 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
         set_: Optional[List[str]] = typer.Option(None, "--set", help="override key=value, e.g. time.t_end=100"),
         spec: Optional[Path] = typer.Option(None, "--spec", help="run this TOML file instead of a catalogue case"),
         force: bool = typer.Option(False, "--force", help="run again even if a complete run with this spec exists"),
-        threads: Optional[int] = typer.Option(None, "--threads", help="numba threads (default: all cores)"),
+        threads: Optional[int] = typer.Option(None, "--threads", help="numba threads (default: the idle cores)"),
         quiet: bool = typer.Option(False, "--quiet", help="no progress bar"),
         allow_large: bool = ALLOW_LARGE,
         resume: bool = typer.Option(False, "--resume", help="continue an interrupted run (Ctrl-C, SIGTERM or a "
@@ -381,7 +381,7 @@ def bench(case: str = typer.Argument("plate_hole"),
 def stability(cases: Optional[List[str]] = typer.Argument(None, help="suite cases to run (default: all)"),
               as_json: bool = typer.Option(False, "--json", help="print the table as a JSON list of objects"),
               force: bool = typer.Option(False, "--force", help="rerun cases that already have a complete run"),
-              threads: Optional[int] = typer.Option(None, "--threads", help="numba threads (default: all cores)")):
+              threads: Optional[int] = typer.Option(None, "--threads", help="numba threads (default: the idle cores)")):
     """Run the stability suite (hard cases) and print case, verdict, the measure behind it and
     the step at which trouble began. Verdicts come from measured quantities only (sphbench/stability.py)."""
     from .runner import set_threads

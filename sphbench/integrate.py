@@ -281,6 +281,7 @@ class Simulation:
         path = final = None
         if out_dir is not None:
             store.check_writable(out_dir)
+            store.clean_stale(out_dir)
             final = Path(out_dir) / "run.nc"
             path = _work_path(final)
         by_steps = c.time.steps is not None

@@ -77,10 +77,10 @@ def default_threads() -> int:
 
     Every parallel region of the step waits for its slowest thread, so a thread that
     shares a core with another busy process stalls every region for a scheduler time
-    slice: on 2 cores with one other CPU-bound process, 2 threads ran plate_hole 10 to
-    50 times slower than 1 (benchmarks/README.md). The busy cores are the processes
-    the kernel counts as runnable (/proc/loadavg), less this one, as the median of five
-    readings 20 ms apart; results do not depend on the thread count."""
+    slice: on a busy 2-core machine 2 threads ran plate_hole 8 times slower than 1
+    (benchmarks/README.md, "under_load.py"). The busy cores are the processes the kernel
+    counts as runnable (/proc/loadavg), less this one, as the median of five readings
+    20 ms apart, taken once at start; results do not depend on the thread count."""
     import numba
 
     try:

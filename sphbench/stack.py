@@ -604,6 +604,9 @@ def repair_cache(path: Path, src: str) -> None:
         tmp.write_text(src)
         os.replace(tmp, path)
     _drop_unreadable(path.parent / "__pycache__", f"{path.stem}.")
+    from .store import clean_stale
+
+    clean_stale(path.parent)  # sources half written by killed processes
     global _PACKAGE_CACHE_CHECKED
     if not _PACKAGE_CACHE_CHECKED:
         _PACKAGE_CACHE_CHECKED = True

@@ -120,6 +120,27 @@ def test_a_3d_run_exports(tmp_path):
     assert meshio.read(read_pvd(pvd)[-1][1]).point_data["plastic_strain"].max() > 0
 
 
+def test_a_damaging_run_exports_damage_and_kappa(tmp_path):
+    from sphbench import store
+    from sphbench.runner import run_case
+
+    # a 6 x 6 block whose top row is pulled at 0.01 per time unit: damage starts at strain 1e-4
+    d = {"name": "pulled", "bodies": [{"name": "b", "geometry": {"shape": {"kind": "rectangle", "origin": [0, 0],
+                                                                          "size": [6, 6]}}}],
+         "conditions": [{"name": "top", "body": "b", "select": {"kind": "rows", "side": "top", "count": 1},
+                         "velocity": [0.0, 0.01]},
+                        {"name": "base", "body": "b", "select": {"kind": "rows", "side": "bottom", "count": 1},
+                         "velocity": [0.0, 0.0]}],
+         "physics": {"viscosity": {"alpha": 1.0}, "damage": {"kind": "linear_softening", "kappa0": 1e-4, "kappa_c": 1e-2}},
+         "time": {"steps": 40}, "output": {"frames": 2}}
+    res = run_case(validate(d, "test"), save=True)
+    ds = store.read(res.path)
+    assert {"damage", "kappa"} <= set(ds.data_vars) and ds.damage.values[-1].max() > 0
+    pvd = export_vtk(res.path, tmp_path / "vtk")
+    check_against_netcdf(ds, pvd)
+    assert meshio.read(read_pvd(pvd)[-1][1]).point_data["damage"].max() > 0
+
+
 def test_derived_fields_by_hand():
     s = np.zeros((3, 3, 3))
     s[0, 0, 0] = 2.0  # uniaxial: von Mises = |sigma|, pressure = -sigma / 3

@@ -25,7 +25,6 @@ def fail(msg: str, code: int = 2):
 def _cases(case: str, variant, set_, spec, allow_large: bool | None = False):
     """The resolved cases; each checked against the machine's memory unless allow_large
     (None: not checked, for commands that allocate nothing)."""
-    from .catalogue import source_name
     from .sizes import check
 
     name = str(spec) if spec else case
@@ -33,9 +32,8 @@ def _cases(case: str, variant, set_, spec, allow_large: bool | None = False):
         overrides = parse_set(set_ or [])
         cases = load_all(name, variant, overrides)
         if allow_large is not None:
-            source = source_name(find_case(name), name)
             for c in cases:
-                check(c, source, allow_large)
+                check(c, _source(name), allow_large)
         return cases
     except (SpecError, ValueError) as e:
         fail(str(e))
@@ -50,9 +48,10 @@ def _source(name) -> str:
 
 def _count(option: str, value, lo: int = 1, hi: int | None = None):
     """A CLI count within [lo, hi], or a one-line error naming the option."""
-    if value is not None and not (lo <= value <= (hi if hi is not None else value)):
-        fail(f"{option}: must be {'between ' + str(lo) + ' and ' + str(hi) if hi is not None else '>= ' + str(lo)}"
-             f" (got {value})")
+    if value is not None and hi is None and value < lo:
+        fail(f"{option}: must be >= {lo} (got {value})")
+    if value is not None and hi is not None and not lo <= value <= hi:
+        fail(f"{option}: must be between {lo} and {hi} (got {value})")
     return value
 
 

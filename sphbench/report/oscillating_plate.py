@@ -6,7 +6,8 @@ periods at each resolution (``report.role = "period"``) and one of ten periods a
 particles through the thickness (``report.role = "energy"``), all with the case's terms
 (the thesis scheme with its XSPH and artificial stress). JSON (``reports/oscillating_plate.json``):
 ``period_ratio`` {scheme: {"4": T/T_theory, "6": .., "10": .., "20": ..}}, ``energy_drift``
-{scheme: (E_end - E_0) / E_0 of the energy run}, ``energy_range`` {scheme: [min, max] of
+{scheme: (E_end - E_0) / E_0 of the energy run; also total_quadratic_inviscid, the
+recommended scheme without artificial viscosity}, ``energy_range`` {scheme: [min, max] of
 E / E_0 over it}, ``recommended_scheme`` (docs/BENDING.md).
 """
 from __future__ import annotations
@@ -36,6 +37,9 @@ SCHEMES = {
     "total_hourglass": {"physics.quadratic": False, "physics.hourglass": {"alpha": 10.0}},
     "total_quadratic": {},
 }
+# energy only: the recommended scheme without the artificial viscosity (which dissipates
+# in bending; docs/BENDING.md)
+ENERGY_ONLY = {"total_quadratic_inviscid": {"physics.viscosity": False}}
 
 
 class Settings(BaseModel):
@@ -59,7 +63,7 @@ def point_set(scheme: str, n: int, role: str, E=1.0, nu=0.3975, rho=1.0, t=1.0, 
     periods = ENERGY_PERIODS if role == "energy" else PERIODS
     out = {"spacing": t / n, "time.t_end": round(periods * T, 1),
            "output.frames": 20 if role == "energy" else int(round(38 * periods))}
-    out.update(SCHEMES[scheme])
+    out.update(SCHEMES[scheme] if scheme in SCHEMES else ENERGY_ONLY[scheme])
     out.update({"report.scheme": scheme, "report.role": role, "report.particles": n})
     return out
 
@@ -67,7 +71,7 @@ def point_set(scheme: str, n: int, role: str, E=1.0, nu=0.3975, rho=1.0, t=1.0, 
 def sweep_points() -> list[dict]:
     # the costly 20-particle points last
     pts = [{"name": f"{s}_n{n}", "set": point_set(s, n, "period")} for n in RESOLUTIONS[:-1] for s in SCHEMES]
-    pts += [{"name": f"energy_{s}", "set": point_set(s, ENERGY_RESOLUTION, "energy")} for s in SCHEMES]
+    pts += [{"name": f"energy_{s}", "set": point_set(s, ENERGY_RESOLUTION, "energy")} for s in {**SCHEMES, **ENERGY_ONLY}]
     pts += [{"name": f"{s}_n{RESOLUTIONS[-1]}", "set": point_set(s, RESOLUTIONS[-1], "period")} for s in SCHEMES]
     return pts
 

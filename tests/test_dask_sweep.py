@@ -72,3 +72,18 @@ def test_a_shipped_run_that_did_not_complete_goes_beside_a_stored_one(tmp_path, 
     # a point that failed before writing anything ships no files: nothing is stored
     assert store_shipped({**row, "relpath": "c/x", "files": {}})["path"] == ""
     assert not (tmp_path / "c/x").exists()
+
+
+def test_without_the_dask_extra_the_error_is_one_line(monkeypatch):
+    import sys
+
+    from typer.testing import CliRunner
+
+    from sphbench.cli import app
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> ImportError
+    r = CliRunner().invoke(app, ["sweep", "friction", "--dask"])
+    assert r.exit_code == 2
+    assert r.output == "error: the Dask scheduler needs the dask extra: pip install 'sphbench[dask]'\n"
+    r = CliRunner().invoke(app, ["sweep", "friction", "--dask", "--scheduler", "tcp://127.0.0.1:8786"])
+    assert r.exit_code == 2 and r.output.startswith("error: --scheduler and --dask: give one")

@@ -32,27 +32,36 @@ def field_names(ds: xr.Dataset) -> list[str]:
     return scalar + comp
 
 
+def _component(ds: xr.Dataset, field: str) -> tuple[str, tuple[int, ...]] | None:
+    """("velocity", (a,)) or ("stress", (a, b)) for a component field such as velocity_x or
+    stress_xy (in 2D, stress_zz is the stored variable, not a component); else None."""
+    d = ds.sizes["axis"]
+    base, _, comp = field.partition("_")
+    if field in ds or base not in ("velocity", "stress") or len(comp) != (1 if base == "velocity" else 2):
+        return None
+    if any(c not in COMPONENTS[:d] for c in comp):
+        return None
+    return base, tuple(COMPONENTS.index(c) for c in comp)
+
+
 def field_values(ds: xr.Dataset, field: str, k: int) -> np.ndarray:
     """(n,) values of ``field`` (one of field_names) at frame k."""
     if field == "speed":
         return np.linalg.norm(ds.velocity.values[k], axis=-1)
-    if field.startswith("velocity_") and len(field) == len("velocity_") + 1:
-        return np.asarray(ds.velocity.values[k][:, COMPONENTS.index(field[-1])], float)
-    if field.startswith("stress_") and len(field) == len("stress_") + 2 and field[-2:].isalpha() and field != "stress_zz":
-        i, j = COMPONENTS.index(field[-2]), COMPONENTS.index(field[-1])
-        return np.asarray(ds.stress.values[k][:, i, j], float)
+    comp = _component(ds, field)
+    if comp is not None:
+        return np.asarray(ds[comp[0]].values[k][(slice(None), *comp[1])], float)
     return np.asarray(frame_fields(ds, k)[field], float)
 
 
 def field_label(ds: xr.Dataset, field: str) -> str:
     labels = {"von_mises": ("von Mises stress", "M L-1 T-2"), "pressure": ("pressure", "M L-1 T-2"),
               "speed": ("speed", "L T-1")}
+    comp = _component(ds, field)
     if field in labels:
         name, units = labels[field]
-    elif field.startswith("velocity_") and len(field) == len("velocity_") + 1:
-        name, units = f"velocity {field[-1]}", ds.velocity.attrs.get("units", "")
-    elif field.startswith("stress_") and field in field_names(ds) and field != "stress_zz" and field not in ds:
-        name, units = f"stress {field[-2:]}", ds.stress.attrs.get("units", "")
+    elif comp is not None:
+        name, units = field.replace("_", " "), ds[comp[0]].attrs.get("units", "")
     else:
         a = ds[field].attrs if field in ds else {}
         name, units = a.get("long_name", field), a.get("units", "")
@@ -85,9 +94,9 @@ def animate_run(run, field: str = "von_mises", out: str | Path | None = None, fp
     import matplotlib.pyplot as plt
     from matplotlib import animation
 
-    from .export import _load
+    from .export import load_run
 
-    ds, path = _load(run)
+    ds, path = load_run(run)
     names = field_names(ds)
     if field not in names:
         raise ValueError(f"field: {field!r} is not a field of this run (have: {', '.join(names)})")

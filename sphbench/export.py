@@ -100,7 +100,8 @@ def parse_frames(text: str | None, nframes: int) -> list[int]:
     return picked
 
 
-def _load(run) -> tuple[xr.Dataset, Path | None]:
+def load_run(run) -> tuple[xr.Dataset, Path | None]:
+    """(dataset, run.nc path) of a run.nc path or run folder; (dataset, None) of a dataset."""
     if isinstance(run, xr.Dataset):
         return run, None
     p = Path(run)
@@ -119,7 +120,7 @@ def export_vtk(run, out: str | Path | None = None, frames: str | list[int] | Non
     ``frames`` a list of frame indices or a ``--frames`` string (``parse_frames``)."""
     import meshio
 
-    ds, path = _load(run)
+    ds, path = load_run(run)
     if out is None:
         if path is None:
             raise ValueError("out: needed when exporting a dataset that has no file")

@@ -68,6 +68,15 @@ def test_3d_run_has_a_plan_view_and_a_cut(tmp_path):
     assert out == res.path.parent / "speed.mp4"
     frames = mp4_frames(out)
     assert len(frames) == 4 and frames[0].shape == frames[-1].shape == (480, 1120, 3)
+    # the components of a 3D run: stress_zz is the tensor's [2, 2], velocity_z the third component
+    ds = sphbench.open_run(res.path)
+    names = anim.field_names(ds)
+    assert {"velocity_z", "stress_xz", "stress_zz", "von_mises", "pressure"} <= set(names)
+    np.testing.assert_array_equal(anim.field_values(ds, "stress_zz", 3), ds.stress.values[3][:, 2, 2])
+    np.testing.assert_array_equal(anim.field_values(ds, "stress_xz", 3), ds.stress.values[3][:, 0, 2])
+    np.testing.assert_array_equal(anim.field_values(ds, "velocity_z", 3), ds.velocity.values[3][:, 2])
+    np.testing.assert_allclose(anim.field_values(ds, "speed", 3), np.linalg.norm(ds.velocity.values[3], axis=1))
+    assert anim.field_label(ds, "stress_zz") == "stress zz [M L-1 T-2]"
 
 
 def test_cli_animate_and_its_errors(tmp_path, monkeypatch):
@@ -79,4 +88,10 @@ def test_cli_animate_and_its_errors(tmp_path, monkeypatch):
     r = CliRunner().invoke(app, ["animate", str(p), "--field", "nope"])
     assert r.exit_code == 2 and r.output.count("\n") == 1
     assert r.output.startswith("error: field: 'nope' is not a field of this run (have: von_mises, pressure")
-    assert anim.field_label(sphbench.open_run(p), "stress_xy") == "stress xy [M L-1 T-2]"
+    ds = sphbench.open_run(p)
+    assert anim.field_label(ds, "stress_xy") == "stress xy [M L-1 T-2]"
+    # in 2D, stress_zz is the stored out-of-plane stress
+    assert anim.field_label(ds, "stress_zz") == "out-of-plane Cauchy stress (plane strain) [M L-1 T-2]"
+    np.testing.assert_array_equal(anim.field_values(ds, "stress_zz", 2), ds.stress_zz.values[2])
+    np.testing.assert_array_equal(anim.field_values(ds, "stress_xy", 2), ds.stress.values[2][:, 0, 1])
+    assert "velocity_z" not in anim.field_names(ds)

@@ -109,7 +109,7 @@ def animate_run(run, field: str = "von_mises", out: str | Path | None = None, fp
     gif = out.suffix.lower() == ".gif" or exe is None
     if gif:
         out = out.with_suffix(".gif")
-    picked = frames if isinstance(frames, list) else parse_frames(frames, ds.sizes["time"])
+    picked = parse_frames(",".join(map(str, frames)) if isinstance(frames, list) else frames, ds.sizes["time"])
     vals = [field_values(ds, field, k) for k in picked]
     if limits is None:
         lo = min(float(np.nanmin(v)) for v in vals)

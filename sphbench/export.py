@@ -128,10 +128,12 @@ def export_vtk(run, out: str | Path | None = None, frames: str | list[int] | Non
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     nt = ds.sizes["time"]
-    picked = frames if isinstance(frames, list) else parse_frames(frames, nt)
+    picked = parse_frames(",".join(map(str, frames)) if isinstance(frames, list) else frames, nt)
     stem = ds.attrs.get("case", "run") + (f"_{ds.attrs['variant']}" if ds.attrs.get("variant") else "")
     n = ds.sizes["particle"]
     cells = [("vertex", np.arange(n, dtype=np.int64)[:, None])]
+    # the .pvd index (file names and times) through the standard library's XML writer: meshio
+    # writes the frames but no collection file
     collection = ET.Element("VTKFile", type="Collection", version="0.1", byte_order="LittleEndian")
     series = ET.SubElement(collection, "Collection")
     times = ds.time.values

@@ -110,3 +110,26 @@ def test_a_coarse_plate_has_the_period_of_its_modal_analysis():
     tc = rep.crossings(ds.time.values, y)
     T = 2 * np.mean(np.diff(tc))
     assert abs(T / 568.034 - 1.0512) < 0.003
+
+
+def test_force_schedule_ramps_holds_and_releases_the_load():
+    """A force [F, 0] on every particle of a free block, scheduled [[0, 0], [3, 1], [4.65, 1],
+    [4.65, 0]]: the total momentum gains dt F factor(t_n) per step (internal forces sum to
+    zero), so after the release it is F dt sum_n factor(t_n) and stays there."""
+    from sphbench.integrate import Simulation
+    from sphbench.physics.schedule import factor
+    from tests.helpers import block_case
+
+    sched = [[0.0, 0.0], [3.0, 1.0], [4.65, 1.0], [4.65, 0.0]]  # breaks between steps
+    F = 0.02
+    case = block_case(4, 4, physics={"viscosity": False}, steps=24,
+                      extra={"time": {"steps": 24, "dt": 0.3},
+                             "conditions": [{"kind": "force", "body": "b", "force": [F, 0.0], "schedule": sched}]})
+    sim = Simulation(case)
+    r = sim.run(None)
+    assert r.status == "complete"
+    ts = 0.3 * np.arange(24)
+    want = F * 0.3 * sum(factor(sched, t) for t in ts)
+    p = (sim.scene.m[:, None] * sim.state.v).sum(axis=0)
+    assert abs(p[0] - want) < 1e-12 and abs(p[1]) < 1e-15
+    assert want > 0 and factor(sched, 4.8) == 0.0

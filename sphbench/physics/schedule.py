@@ -139,6 +139,7 @@ class Schedule(Term):
 
 
 def build(case):
-    if not any(getattr(c, "schedule", None) for c in case.conditions):
+    # velocity schedules only (a force condition's schedule is physics/force_condition.py's)
+    if not any(getattr(c, "kind", "velocity") == "velocity" and getattr(c, "schedule", None) for c in case.conditions):
         return None
     return Schedule("schedule", imports="from sphbench.physics.schedule import schedule_mean", arrays=("sched_idx", "sched_k", "sched_v0", "sched_t", "sched_f", "sched_np"))

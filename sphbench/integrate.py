@@ -199,22 +199,26 @@ class Simulation:
     def pairs(self) -> int:
         return int(self.nlist[1].shape[0]) if self.nlist is not None else 0
 
-    def advance(self, nsteps: int, t_stop: float, diag: np.ndarray):
+    def arguments(self, nsteps: int, t_stop: float, diag: np.ndarray, **more) -> dict:
+        """The generated functions' arguments by name (``more``: others, e.g. the phase
+        functions' dt); Stack.call_args puts them in each function's order (stack.ADVANCE_ARGS)."""
         sc, st, c = self.scene, self.state, self.case
         vlimit = 10.0 * float(sc.cs.max()) + 10.0 * (c.max_initial_speed() + 1e-30)
-        dt_fixed = c.time.dt or 0.0
         half = 0.5 * self.skin if self.skin > 0 and self.moving_lists else -1.0
         nstart, nidx, nmid, nmir = self.lists()
-        # by name: Stack.advance_call puts them in the order of stack.ADVANCE_ARGS
-        values = dict(
-            nsteps=nsteps, t=self.t, t_stop=t_stop, dt_fixed=dt_fixed, cfl=c.time.cfl, h=sc.h, wfac=sc.wfac,
+        return dict(
+            nsteps=nsteps, t=self.t, t_stop=t_stop, dt_fixed=c.time.dt or 0.0, cfl=c.time.cfl, h=sc.h, wfac=sc.wfac,
             vlimit=vlimit, half_skin=half, prm=self.prm,
             x=st.x, v=st.v, m=sc.m, rho=st.rho, rho0=sc.rho0, S=st.S, K=sc.K, G=sc.G, cs=sc.cs, P=st.P,
             vmask=sc.vmask, vpres=sc.vpres, cond=sc.cond, ncond=len(sc.cond_names),
             nstart=nstart, nidx=nidx, nmid=nmid, nmir=nmir, pw=self.pw, F=self.F, xref=self.xref,
             L=st.L, drho=st.drho, xs=st.xs, sig=st.sig, sr2=st.sr2, acc=st.acc, Q=self.Q, diag=diag, amax=self.amax,
+            **more,
         )
-        out = self.mod.advance(*sc.stack.advance_call(values, st.extra))
+
+    def advance(self, nsteps: int, t_stop: float, diag: np.ndarray):
+        sc = self.scene
+        out = self.mod.advance(*sc.stack.call_args("advance", self.arguments(nsteps, t_stop, diag), self.state.extra))
         self._since_build += out[0]
         return out
 
@@ -365,9 +369,8 @@ class Simulation:
                        f"frames up to the last good one are kept")
         except _Stopped:
             status, resumable = "interrupted", True
-            message = (f"interrupted ({stop.name}) at step {self.step} (t = {self.t:.6g}); "
-                       f"continue with `sphbench run {c.name}"
-                       f"{'' if not c.variant else ' --variant ' + c.variant} --resume`")
+            message = (f"interrupted ({stop.name}) at step {self.step} (t = {self.t:.6g}); continue it with "
+                       f"the same command and --resume")
         except KeyboardInterrupt:  # outside the loop's own handling: stored, but not resumable
             status, message = "interrupted", f"interrupted at step {self.step} (t = {self.t:.6g})"
         wall = time.perf_counter() - t0

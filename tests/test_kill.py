@@ -96,8 +96,18 @@ def _complete(results: Path) -> dict:
             want = STEPS if "sweep" not in a else 1500
             assert int(a["steps"]) == want and int(ds.frame_step.values[-1]) == want, p
             assert ds.sizes["time"] == FRAMES + 1, p
-            out[p] = hashlib.sha256(p.read_bytes()).hexdigest()
+            out[p] = _digest(ds)
     return out
+
+
+def _digest(ds) -> str:
+    """What a complete result is: its spec and every value (not its timing attributes,
+    which a forced rerun that completes changes)."""
+    h = hashlib.sha256(ds.attrs["spec_hash"].encode())
+    for v in sorted(ds.data_vars):
+        h.update(v.encode())
+        h.update(np.ascontiguousarray(ds[v].values).tobytes())
+    return h.hexdigest()
 
 
 def _check_kept(before: dict, after: dict):

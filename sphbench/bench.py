@@ -86,7 +86,6 @@ def phase_split(sim: Simulation, steps: int, rebuild_rate: float, blocks: int = 
     block of ``steps`` steps, the fastest of ``blocks`` blocks (the fused step is
     compared by its fastest repeat, so both sides are the least disturbed)."""
     sc, st, m = sim.scene, sim.state, sim.mod
-    extra = [st.extra[a] for a in sc.stack.arrays]
     dt = 0.1 * sc.h / float(sc.cs.max())
     lay = layout(sc.dim, len(sc.cond_names))
     part = np.zeros((nblocks(sc.n), lay["ncols"]))
@@ -96,19 +95,18 @@ def phase_split(sim: Simulation, steps: int, rebuild_rate: float, blocks: int = 
     for _ in range(blocks):
         acc_t = dict.fromkeys(names, 0.0)
         for _ in range(steps):
-            s, idx, mid, mir = sim.lists()
+            vals = sim.arguments(1, np.inf, None, dt=dt)
+            args = {f: sc.stack.call_args(f, vals, st.extra) for f in ("pass1", "update", "pass2", "integrate")}
             t = time.perf_counter()
-            m.pass1(st.x, st.v, sc.m, st.rho, s, idx, sim.pw, sc.h, sc.wfac, sim.prm, st.L, st.drho, st.xs, *extra)
+            m.pass1(*args["pass1"])
             t1 = time.perf_counter()
-            m.update(dt, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2,
-                     st.x, st.v, sc.m, sc.cs, sim.Q, *extra)
+            m.update(*args["update"])
             t2 = time.perf_counter()
-            m.pass2(st.x, st.v, sc.m, st.rho, sc.cs, st.sr2, sim.Q, s, idx, mid, mir, sim.pw, sim.F, sc.h, sc.wfac,
-                    sim.prm, st.acc, *extra)
+            m.pass2(*args["pass2"])
             if sc.stack.split:  # each pair's share for j: part of the acceleration pass
-                m.pass2_reverse(s, mid, mir, sim.F, st.acc)
+                m.pass2_reverse(vals["nstart"], vals["nmid"], vals["nmir"], sim.F, st.acc)
             t3 = time.perf_counter()
-            m.integrate(dt, sim.prm, st.x, st.v, st.acc, st.xs, sc.vmask, sc.vpres, *extra)
+            m.integrate(*args["integrate"])
             t4 = time.perf_counter()
             reduce_state(st.x, st.v, sc.m, st.rho, st.S, sc.K, sc.G, st.P, st.acc, sc.cs, sim.xref, sc.cond,
                          len(sc.cond_names), part, red)

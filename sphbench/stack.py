@@ -74,8 +74,9 @@ PAIR_FASTMATH = FastMathFlags({"reassoc", "contract", "arcp", "nsz"})
 PASS2_ARRAYS = ("x", "v", "m", "rho", "cs", "sr2")
 
 # The arguments of the generated functions, in order. Each tuple makes both the
-# function's signature and its call (in the generated ``advance``; ADVANCE_ARGS in
-# integrate.Simulation.advance, through Stack.advance_call); the terms' arrays follow.
+# function's signature and its calls (in the generated ``advance``; from Python through
+# Stack.call_args, with the values by name from integrate.Simulation.arguments); the
+# terms' arrays follow.
 PASS1_ARGS = ("x", "v", "m", "rho", "nstart", "nidx", "pw", "h", "wfac", "prm", "L", "drho", "xs")
 UPDATE_ARGS = ("dt", "prm", "L", "drho", "rho", "rho0", "S", "K", "G", "P", "sig", "sr2", "x", "v", "m", "cs", "Q")
 PASS2_ARGS = ("x", "v", "m", "rho", "cs", "sr2", "Q", "nstart", "nidx", "nmid", "nmir", "pw", "F", "h", "wfac",
@@ -94,6 +95,8 @@ ADVANCE_ARGS = (
     # work arrays, the per-step diagnostics rows, the largest acceleration so far
     "L", "drho", "xs", "sig", "sr2", "acc", "Q", "diag", "amax",
 )
+GENERATED_ARGS = {"pass1": PASS1_ARGS, "update": UPDATE_ARGS, "pass2": PASS2_ARGS, "integrate": INTEGRATE_ARGS,
+                  "advance": ADVANCE_ARGS}
 
 
 def _arglist(names, indent: int = 12) -> str:
@@ -209,14 +212,16 @@ class Stack:
         """The generated advance's arguments, in order: ADVANCE_ARGS, then the terms' arrays."""
         return ADVANCE_ARGS + tuple(self.arrays)
 
-    def advance_call(self, values: dict, extra: dict) -> list:
-        """The arguments of the generated advance in its order, from ``values`` (one
-        entry for each name of ADVANCE_ARGS, no other) and the terms' arrays in ``extra``."""
-        missing = [a for a in ADVANCE_ARGS if a not in values]
-        unknown = [a for a in values if a not in ADVANCE_ARGS]
+    def call_args(self, fname: str, values: dict, extra: dict) -> list:
+        """The arguments of the generated function ``fname`` (pass1, update, pass2,
+        integrate, advance) in its order (GENERATED_ARGS), from ``values`` by name (a name
+        none of them takes is an error) and the terms' arrays in ``extra``."""
+        names = GENERATED_ARGS[fname]
+        missing = [a for a in names if a not in values]
+        unknown = [a for a in values if not any(a in args for args in GENERATED_ARGS.values())]
         if missing or unknown:
-            raise ValueError(f"advance arguments: missing {missing}, unknown {unknown}")
-        return [values[a] for a in ADVANCE_ARGS] + [extra[a] for a in self.arrays]
+            raise ValueError(f"{fname} arguments: missing {missing}, unknown {unknown}")
+        return [values[a] for a in names] + [extra[a] for a in self.arrays]
 
     # ------------------------------------------------------------ parameters
     def prm_values(self):

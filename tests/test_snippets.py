@@ -165,8 +165,11 @@ def test_signatures_and_calls_come_from_the_tuples():
         assert tuple(a.arg for a in fns[name].args.args) == names + tuple(st.arrays) == calls[name]
     for name in ("update", "integrate"):
         assert tuple(a.arg for a in fns[name].args.args) == calls[name]
-    with pytest.raises(ValueError, match=r"missing \['amax'\]"):
-        st.advance_call({a: 0 for a in ADVANCE_ARGS if a != "amax"}, {})
+    with pytest.raises(ValueError, match=r"advance arguments: missing \['amax'\]"):
+        st.call_args("advance", {a: 0 for a in ADVANCE_ARGS if a != "amax"}, {})
+    with pytest.raises(ValueError, match=r"unknown \['velocity'\]"):
+        st.call_args("pass1", {**{a: 0 for a in PASS1_ARGS}, "velocity": 0}, {})
+    assert st.call_args("pass1", {a: a for a in PASS1_ARGS}, {"R": "R"}) == list(PASS1_ARGS) + ["R"]
 
 
 def test_show_code_marks_each_terms_block():

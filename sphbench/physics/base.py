@@ -29,6 +29,7 @@ the stack applies to every pair snippet it emits, holds them to it.
 from __future__ import annotations
 
 import ast
+import textwrap
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -202,8 +203,6 @@ def check_pair_snippet(term: Term, point: str, ctx: BuildContext, arrays) -> Non
     contract above: straight-line code, reading only names in its scope, assigning only
     its own names and the stack's writable ones, storing to no array. ``arrays``: the
     per-particle arrays of the stack's terms."""
-    import textwrap
-
     code = textwrap.dedent(getattr(term, point)(ctx)).strip("\n")
     if not code:
         return

@@ -228,3 +228,63 @@ def test_show_prints_the_estimate():
     assert r.stdout.splitlines()[1].startswith("# estimate: about ") and "particles" in r.stdout.splitlines()[1]
     r = cli("show", "plate_hole", "--variant", "appendix", "--set", "spacing=1e-4")
     assert r.exit_code == 0 and "about 6.1e+11 particles" in r.stdout
+
+
+# ---------------------------------------------------------------- the examples of the issue
+def _spec(over, base=PLATE):
+    return merge(base, over)
+
+
+TWIN = merge(TWO, {"bodies": {"b": {"geometry": {"shape": {"centre": [1.0, 0.0]}}}}})
+POLY3 = merge(PLATE, {"bodies": {"plate": {"geometry": {"shape": {"kind": "polygon", "vertices": [
+    [0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 4.0, 0.0]]}}}}})
+del POLY3["bodies"][0]["geometry"]["shape"]["origin"], POLY3["bodies"][0]["geometry"]["shape"]["size"]
+ISSUE_SPECS = {  # a spec file each, run as `sphbench run x --spec FILE`: (spec, what the error line says)
+    "E=inf": (_spec({"bodies": {"plate": {"material": {"E": INF}}}}), "bodies.plate.material.E: Input should be a finite"),
+    "rho=inf": (_spec({"bodies": {"plate": {"material": {"rho": INF}}}}), "bodies.plate.material.rho: Input should be a finite"),
+    "velocity=[nan,0]": (_spec({"bodies": {"plate": {"velocity": [NAN, 0.0]}}}), "bodies.plate.velocity.0: Input should be a finite"),
+    "body_force=[0,-inf]": (_spec({"physics": {"body_force": [0.0, -INF]}}), "physics.body_force.1: Input should be a finite"),
+    "t_end=inf": (_spec({"time": {"t_end": INF}}), "time.t_end: Input should be a finite"),
+    "size=[nan,30]": (_spec({"bodies": {"plate": {"geometry": {"shape": {"size": [NAN, 30.0]}}}}}),
+                      "bodies.plate.geometry.shape.size.0: Input should be a finite"),
+    "spacing=inf": (_spec({"spacing": INF}), "spacing: Input should be a finite"),
+    "origin=[inf,0]": (_spec({"bodies": {"plate": {"geometry": {"shape": {"origin": [INF, 0.0]}}}}}),
+                       "bodies.plate.geometry.shape.origin.0: Input should be a finite"),
+    "polygon 3D vertices": (POLY3, "bodies.plate.geometry.shape.vertices.0: needs 2 components"),  # and .1, .2
+    "lattice_offset 1 component": (_spec({"bodies": {"plate": {"geometry": {"lattice_offset": [0.5]}}}}),
+                                   "bodies.plate.geometry.lattice_offset: needs 2 components"),
+    "name ../../x": (_spec({"name": "../../x"}), "name: '../../x' cannot be a folder name"),
+    "name empty": (_spec({"name": ""}), "name: '' cannot be a folder name"),
+    "coinciding bodies": (TWIN, "bodies.a: 26 of its particles coincide with particles of body 'b'"),
+    "body with itself": (_spec({"interactions": [{"bodies": ["a", "a"], "mode": "kernel"}]}, TWO),
+                         "interactions.0.bodies: an interaction needs two different bodies"),
+    "two interactions for a pair": (_spec({"interactions": [{"bodies": ["a", "b"], "mode": "contact"},
+                                                            {"bodies": ["b", "a"], "mode": "contact"}]}, TWO),
+                                    "interactions.1.bodies: a second interaction for 'b' and 'a'"),
+    "E='2.0'": (_spec({"bodies": {"plate": {"material": {"E": "2.0"}}}}), "bodies.plate.material.E: Input should be a valid number"),
+    "E=true": (_spec({"bodies": {"plate": {"material": {"E": True}}}}), "bodies.plate.material.E: Input should be a valid number"),
+    "dt above the frame interval": (_spec({"time": {"t_end": 1.0, "dt": 0.1}}), "time.dt: 0.1 is above the frame interval 0.02"),
+}
+
+
+@pytest.mark.parametrize("example", list(ISSUE_SPECS))
+def test_each_spec_example_of_the_issue_gives_one_line(tmp_path, example):
+    spec, says = ISSUE_SPECS[example]
+    path = write(tmp_path / "case.toml", spec)
+    err = refused(cli("run", "x", "--spec", path), f"{path}: {says}", code=2)
+    assert len(err) == (3 if example == "polygon 3D vertices" else 1), err  # one line per wrong vertex
+
+
+@pytest.mark.parametrize("args, says", [
+    (["run", "plate_hole", "--variant", "appendix", "--set", "bodies.plate.material.E=inf"],
+     "plate_hole.toml: bodies.plate.material.E: Input should be a finite number"),
+    (["run", "plate_hole", "--variant", "appendix", "--set", "spacing=1e-4"], "plate_hole.toml: spacing: the case needs"),
+    (["run", "plate_hole", "--threads", "99"], "--threads: must be between 1 and"),
+    (["run", "plate_hole", "--threads", "-1"], "--threads: must be between 1 and"),
+    (["run", "plate_hole", "--threads", "0"], "--threads: must be between 1 and"),
+    (["bench", "--steps", "0"], "--steps: must be >= 1"),
+    (["bench", "--steps", "-5"], "--steps: must be >= 1"),
+    (["bench", "--repeats", "0"], "--repeats: must be >= 1"),
+])
+def test_each_command_line_example_of_the_issue_gives_one_line(args, says):
+    assert len(refused(cli(*args), says, code=2)) == 1

@@ -426,8 +426,15 @@ def docs(reports: Path = typer.Option(Path("reports"), "--reports",
         out = build(root)
     except (TemplateError, ValueError) as e:
         fail(f"docs: {e}")
+    absent_reports: dict = {}
     for m in out.missing:
-        typer.echo(f"not measured: {m}", err=True)
+        name = m.rsplit(": no report ", 1)[1] if ": no report " in m else None
+        if name:
+            absent_reports[name] = absent_reports.get(name, 0) + 1
+        else:
+            typer.echo(f"not measured: {m}", err=True)
+    for name, n in absent_reports.items():
+        typer.echo(f"not measured: {n} figure(s) of {name} (no docs/data/{name})", err=True)
     target = root / "RESULTS.md"
     if check:
         if not target.exists() or target.read_text() != out.text:

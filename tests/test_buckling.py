@@ -11,7 +11,8 @@ import pytest
 from sphbench import geometry
 from sphbench.catalogue import CATALOGUE, resolve, resolve_raw, spec_toml, validate
 from sphbench.integrate import Simulation
-from sphbench.report import buckling as B
+from sphbench import authoring as A
+from sphbench.report import buckling_analysis as B
 from sphbench.spec import Bow, ForceCondition, VelocityCondition
 from sphbench.sweep import expand
 
@@ -20,31 +21,31 @@ from sphbench.sweep import expand
 def test_euler_load_hand():
     # L = 80, t = 4, E = 1, nu = 0.3: E' = 1/0.91 = 1.0989011, I = 64/12 = 5.3333333
     # fixed-free: pi^2/4 * 1.0989011 * 5.3333333 / 6400 = 2.4674011 * 5.8608059 / 6400 = 0.0022595248
-    assert B.euler_load(80, 4, 1.0, 0.3, "fixed-free") == pytest.approx(0.0022595248, rel=1e-7)
+    assert A.euler_load(80, 4, 1.0, 0.3, "fixed-free") == pytest.approx(0.0022595248, rel=1e-7)
     # fixed-fixed is 16 times that: 0.036152397
-    assert B.euler_load(80, 4, 1.0, 0.3, "fixed-fixed") == pytest.approx(0.036152397, rel=1e-7)
+    assert A.euler_load(80, 4, 1.0, 0.3, "fixed-fixed") == pytest.approx(0.036152397, rel=1e-7)
     # L = 42 fixed-free: 14.460959 / (4 * 1764) ... = 2.4674011 * 5.8608059 / 1764 = 0.0081978225
-    assert B.euler_load(42, 4, 1.0, 0.3, "fixed_free") == pytest.approx(0.0081978225, rel=1e-7)
+    assert A.euler_load(42, 4, 1.0, 0.3, "fixed_free") == pytest.approx(0.0081978225, rel=1e-7)
 
 
 def test_lateral_period_hand():
     # omega = (1.8751041)^2 sqrt(E' I / (rho A L^4)) = 3.5160153 * sqrt(5.8608059 / 4) / 6400
     #       = 3.5160153 * 1.2104551 / 6400 = 6.649960e-4  ->  T1 = 2 pi / omega = 9448.45
-    assert B.lateral_period(80, 4, 1.0, 0.3, 1.0, "fixed-free") == pytest.approx(9448.45, rel=1e-5)
+    assert A.lateral_period(80, 4, 1.0, 0.3, 1.0, "fixed-free") == pytest.approx(9448.45, rel=1e-5)
     # clamped-clamped, beta L = 4.7300407: (4.7300407 / 1.8751041)^2 = 6.3631 times faster
-    ratio = B.lateral_period(80, 4, 1.0, 0.3, 1.0, "fixed-free") / B.lateral_period(80, 4, 1.0, 0.3, 1.0, "fixed-fixed")
+    ratio = A.lateral_period(80, 4, 1.0, 0.3, 1.0, "fixed-free") / A.lateral_period(80, 4, 1.0, 0.3, 1.0, "fixed-fixed")
     assert ratio == pytest.approx((4.7300407 / 1.8751041) ** 2, rel=1e-6)
     # T1 scales with L^2
-    assert B.lateral_period(40, 4, 1, 0.3, 1, "fixed-free") == pytest.approx(9448.45 / 4, rel=1e-5)
+    assert A.lateral_period(40, 4, 1, 0.3, 1, "fixed-free") == pytest.approx(9448.45 / 4, rel=1e-5)
 
 
 def test_loading_ramp():
-    ld = B.loading(80, "fixed-free", periods=20)
+    ld = A.loading(80, "fixed-free", periods=20)
     # the force reaches P_E after 20 periods and the run ends there: 20 * 9448.45 = 188969
     assert ld["force"] == pytest.approx(0.0022595248, rel=1e-7)
     assert ld["ramp_time"] == pytest.approx(188969.0, rel=1e-5)
     assert ld["t_end"] == ld["ramp_time"]
-    half = B.loading(80, "fixed-free", periods=20, stop=0.5)
+    half = A.loading(80, "fixed-free", periods=20, stop=0.5)
     assert half["force"] == pytest.approx(0.5 * ld["force"]) and half["t_end"] == pytest.approx(0.5 * ld["t_end"])
 
 
@@ -237,18 +238,18 @@ def test_catalogue_case_matches_the_sweep_point():
     # the base case is the L = 80 fixed-free point of the sweep: one spec, one run
     raw, pts = expand("slenderness")
     assert pts[0].name == "ff_L80" and pts[0].case == resolve("buckling")
-    ld = B.loading(80, "fixed-free")
+    ld = A.loading(80, "fixed-free")
     f = resolve("buckling").conditions[2]
     assert f.force[1] == pytest.approx(-ld["force"], rel=1e-5) and f.ramp_time == pytest.approx(ld["ramp_time"], rel=1e-5)
 
 
-@pytest.mark.parametrize("name", sorted(B.SWEEPS))
+@pytest.mark.parametrize("name", sorted(A.SWEEPS))
 def test_sweep_files_match_their_generator(name):
     path = CATALOGUE / "sweeps" / f"{name}.toml"
     raw = tomllib.loads(path.read_text())
-    assert raw["points"] == tomllib.loads(B.sweep_toml(name, "", B.SWEEPS[name]()))["points"]
+    assert raw["points"] == tomllib.loads(A.sweep_toml(name, "", A.SWEEPS[name]()))["points"]
     raw, pts = expand(name)  # every point validates and builds
-    assert len(pts) == len(B.SWEEPS[name]())
+    assert len(pts) == len(A.SWEEPS[name]())
 
 
 def test_sweep_geometry():

@@ -10,13 +10,14 @@ import pytest
 from sphbench import store
 from sphbench.catalogue import resolve
 from sphbench.integrate import Simulation
-from sphbench.report import buckling as B
+from sphbench import authoring as A
+from sphbench.report import buckling_analysis as B
 from sphbench.report import report_case
 from sphbench.sweep import _nest
 
 
 def _run(L, end, periods=10.0, frames=200):
-    case = resolve("buckling", overrides=_nest(B.point_overrides(L, end, periods=periods, frames=frames)))
+    case = resolve("buckling", overrides=_nest(A.point_overrides(L, end, periods=periods, frames=frames)))
     res = Simulation(case).run(None)
     assert res.status == "complete"
     return res.dataset

@@ -58,7 +58,7 @@ def test_collision_measures(pair_ds):
 
 def test_collision_report_json_contract(pair_ds, tmp_path, monkeypatch):
     monkeypatch.setattr(collisions, "_specified", lambda name: [])
-    monkeypatch.setattr(collisions, "current_runs", lambda cases: {"h": pair_ds})
+    monkeypatch.setattr(collisions, "reported", lambda cases: {"h": pair_ds})
     pdf, js = collisions.report("linear_momentum", tmp_path)
     d = json.loads(js.read_text())
     assert pdf.exists()

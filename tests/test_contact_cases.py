@@ -16,7 +16,7 @@ pytestmark = pytest.mark.usefixtures("one_thread")
 
 @pytest.mark.slow
 def test_penalty_bounce_restitution_and_nothing_left_behind(tmp_path):
-    from sphbench.report.contact import analyse_bounce
+    from sphbench.report.contact_analysis import analyse_bounce
 
     out = {}
     for v in ("penalty", "penalty_k1", "free_wall"):
@@ -40,7 +40,7 @@ def test_penalty_bounce_restitution_and_nothing_left_behind(tmp_path):
 
 @pytest.mark.slow
 def test_sliding_block_decelerates_at_mu_g():
-    from sphbench.report.contact import analyse_slide
+    from sphbench.report.contact_analysis import analyse_slide
 
     res = run_case(resolve("sliding_block", overrides={"interactions": {"0": {"mu": 0.4}}}))
     r = analyse_slide(res.dataset)

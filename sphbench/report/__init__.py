@@ -1,4 +1,4 @@
-"""The report registry: which reports exist, the cases and sweeps each reads, and the pydantic model of its settings.
+"""The report registry: each report, the cases and sweeps it reads, the model of its settings.
 
 A report turns the stored runs of a case (as the catalogue specifies it now: see
 sphbench/runs.py for which stored runs count) into ``reports/<name>.pdf`` and
@@ -14,9 +14,9 @@ module itself then only registers and wires them). In it::
 
     from pydantic import BaseModel, ConfigDict
 
+    from ..runs import catalogue_runs   # or .inputs: specified_runs, sweep_runs
     from . import register
-    from .common import pdf_pages, write_json
-    from .inputs import catalogue_runs  # or specified_runs / sweep_runs
+    from .common import pdf_pages, save_page, write_json
 
     class Settings(BaseModel):          # the case's [report] table
         model_config = ConfigDict(extra="forbid")
@@ -26,7 +26,7 @@ module itself then only registers and wires them). In it::
     # @register("my_summary", settings=Settings, cases=["a"], sweeps=["a_sweep"])
     def report(name: str, out_dir):
         runs = catalogue_runs(name)     # variant -> dataset
-        ...
+        ...                             # with pdf_pages(pdf) as pages: save_page(pages, a_page(...))
         return pdf_path, json_path
 
 Nothing else to edit: the registry finds every module of this package. ``cases``
@@ -97,23 +97,27 @@ def reports() -> dict[str, Entry]:
     return dict(_REGISTRY)
 
 
+def check_settings(entry: Entry, case, source: str) -> None:
+    """Check one resolved case's ``[report]`` table against a report's settings model: a
+    ValueError naming ``<source>: [variants.V.]report.FIELD`` otherwise."""
+    try:
+        entry.settings.model_validate(case.report)
+    except ValidationError as e:
+        err = e.errors()[0]
+        where = ".".join(str(p) for p in err["loc"])
+        var = f"variants.{case.variant}." if case.variant else ""
+        raise ValueError(f"{source}: {var}report.{where}: {err['msg']}") from None
+
+
 def validate_settings(entry: Entry) -> None:
-    """Check the ``[report]`` table of every catalogue variant of the cases a report
-    reads against its settings model; a ValueError naming the field otherwise."""
+    """Check the ``[report]`` table of every catalogue variant of the cases a report reads."""
     from ..catalogue import case_paths, load_all
 
     known = case_paths()
-    for case in entry.cases:
-        if case not in known:
-            continue
-        for c in load_all(case):
-            try:
-                entry.settings.model_validate(c.report)
-            except ValidationError as e:
-                err = e.errors()[0]
-                where = ".".join(str(p) for p in err["loc"])
-                var = f"variants.{c.variant}." if c.variant else ""
-                raise ValueError(f"{known[case].name}: {var}report.{where}: {err['msg']}") from None
+    for name in entry.cases:
+        if name in known:
+            for c in load_all(name):
+                check_settings(entry, c, known[name].name)
 
 
 def with_data() -> list[str]:

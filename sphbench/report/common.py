@@ -1,4 +1,4 @@
-"""Shared output helpers of the reports: JSON-safe values, the JSON file, the PDF and the common end of a page."""
+"""Shared output helpers of the reports: JSON-safe values, the JSON file, the PDF, the end of a page."""
 from __future__ import annotations
 
 import json
@@ -40,16 +40,28 @@ def pdf_pages(path: Path):
     return PdfPages(path)
 
 
-def finish_page(pages, fig, axes, xlabel: str, title: str, fontsize: int = 9) -> None:
-    """The common end of a page of line plots: x label, grid and legend on each axes,
-    a title, tight layout, saved to the PDF and closed."""
+def save_page(pages, fig) -> None:
+    """Save a page's figure to the PDF and close it (nothing for None: a page with nothing to draw)."""
+    if fig is None:
+        return
     import matplotlib.pyplot as plt
 
+    pages.savefig(fig)
+    plt.close(fig)
+
+
+def finish(fig, axes, xlabel: str, title: str, fontsize: int = 9):
+    """The common end of a page of line plots: x label, grid and legend on each axes,
+    a title, tight layout; returns the figure."""
     for a in np.atleast_1d(axes).ravel():
         a.set_xlabel(xlabel)
         a.grid(alpha=0.3)
         a.legend(fontsize=7)
     fig.suptitle(title, fontsize=fontsize)
     fig.tight_layout()
-    pages.savefig(fig)
-    plt.close(fig)
+    return fig
+
+
+def finish_page(pages, fig, axes, xlabel: str, title: str, fontsize: int = 9) -> None:
+    """finish, then the page saved to the PDF and closed."""
+    save_page(pages, finish(fig, axes, xlabel, title, fontsize))

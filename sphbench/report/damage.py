@@ -41,7 +41,7 @@ from pydantic import BaseModel, ConfigDict
 
 from ..runs import case_of, catalogue_runs
 from . import register
-from .common import pdf_pages, write_json
+from .common import pdf_pages, save_page, write_json
 
 DAMAGED = 0.5
 FULL = 0.99
@@ -49,7 +49,7 @@ FULL = 0.99
 
 
 def _latest_by_variant(name):
-    """variant -> the run of the catalogue's spec (report.catalogue_runs)."""
+    """variant -> the run of the catalogue's spec (runs.catalogue_runs)."""
     out = catalogue_runs(name)
     if not out:
         raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
@@ -169,7 +169,8 @@ def analyse_gk(ds) -> dict:
     return out
 
 
-def _maps(pages, ds, title, frames):
+def maps_page(ds, title, frames):
+    """Damage maps of one run at the given frames."""
     import matplotlib.pyplot as plt
 
     D = ds["damage"].values
@@ -186,8 +187,7 @@ def _maps(pages, ds, title, frames):
         ax.tick_params(labelsize=7)
     fig.colorbar(sc, ax=axes[0].tolist(), label="damage D", shrink=0.8)
     fig.suptitle(title, fontsize=10)
-    pages.savefig(fig)
-    plt.close(fig)
+    return fig
 
 
 def _early_late(r, nt):
@@ -198,9 +198,32 @@ def _early_late(r, nt):
     return sorted({f1, mid, nt - 1})
 
 
-def report_waisted(name, out_dir):
+def waisted_history_page(results: dict):
+    """The damaged fraction and the load on the right grip of every variant against time."""
     import matplotlib.pyplot as plt
 
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    for v, r in results.items():
+        t, frac, mean, anyd = r["_history"]
+        a1.plot(t, frac, label=f"{v}: D >= {DAMAGED}")
+        a1.plot(t, anyd, "--", label=f"{v}: D > 0")
+        if "_load" in r:
+            ts, load = r["_load"]
+            a2.plot(ts, load, lw=0.8, label=f"{v} (peak {r['peak_load']:.3g} at t = {r['peak_load_time']:.0f})")
+    a1.set_xlabel("time")
+    a1.set_ylabel("fraction of particles")
+    a1.set_title("Damaged fraction")
+    a1.legend(fontsize=7)
+    a1.grid(alpha=0.3)
+    a2.set_xlabel("time")
+    a2.set_ylabel("tension on the right grip")
+    a2.set_title("Load (falls when the waist separates)")
+    a2.legend(fontsize=7)
+    a2.grid(alpha=0.3)
+    return fig
+
+
+def report_waisted(name, out_dir):
     runs = _latest_by_variant(name)
     results = {v: analyse_waisted(ds) for v, ds in runs.items()}
     some = next(iter(runs.values()))
@@ -213,27 +236,8 @@ def report_waisted(name, out_dir):
             where = (f"first damage at ({r['first_damage_x']:.1f}, {r['first_damage_y']:.1f}), t = {r['first_damage_time']:.0f}, "
                      f"{'at' if r['first_damage_at_waist'] else 'NOT at'} the waist" if r["first_damage_time"] is not None
                      else "no damage")
-            _maps(pages, ds, f"{name}/{v}: {where}", _early_late(r, ds.sizes["time"]))
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-        for v, r in results.items():
-            t, frac, mean, anyd = r["_history"]
-            a1.plot(t, frac, label=f"{v}: D >= {DAMAGED}")
-            a1.plot(t, anyd, "--", label=f"{v}: D > 0")
-            if "_load" in r:
-                ts, load = r["_load"]
-                a2.plot(ts, load, lw=0.8, label=f"{v} (peak {r['peak_load']:.3g} at t = {r['peak_load_time']:.0f})")
-        a1.set_xlabel("time")
-        a1.set_ylabel("fraction of particles")
-        a1.set_title("Damaged fraction")
-        a1.legend(fontsize=7)
-        a1.grid(alpha=0.3)
-        a2.set_xlabel("time")
-        a2.set_ylabel("tension on the right grip")
-        a2.set_title("Load (falls when the waist separates)")
-        a2.legend(fontsize=7)
-        a2.grid(alpha=0.3)
-        pages.savefig(fig)
-        plt.close(fig)
+            save_page(pages, maps_page(ds, f"{name}/{v}: {where}", _early_late(r, ds.sizes["time"])))
+        save_page(pages, waisted_history_page(results))
     public = {v: {k: val for k, val in r.items() if not k.startswith("_")} for v, r in results.items()}
     out = dict(public[main_key])
     out["main_variant"] = main_key
@@ -248,13 +252,11 @@ def _group(variant: str) -> str:
     return head or "appendix"
 
 
-def _gk_pages(pages, name, group, runs, results, order):
+def seed_maps_page(group, runs, results, order):
+    """The final damage of each flaw seed of one loading."""
     import matplotlib.pyplot as plt
 
     first = order[0]
-    ds = runs[first]
-    _maps(pages, ds, f"{name}, {group} loading, seed {results[first]['seed']}: early and late",
-          _early_late(results[first], ds.sizes["time"]))
     n = len(order)
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.6), squeeze=False, constrained_layout=True)
     for ax, v in zip(axes[0], order):
@@ -266,8 +268,7 @@ def _gk_pages(pages, name, group, runs, results, order):
         ax.tick_params(labelsize=6)
     fig.colorbar(sc, ax=axes[0].tolist(), label="D", shrink=0.8)
     fig.suptitle(f"{group} loading: final damage for each flaw seed (t = {results[first]['t_end']:.0f})", fontsize=10)
-    pages.savefig(fig)
-    plt.close(fig)
+    return fig
 
 
 def _gk_summary(results, order) -> dict:
@@ -304,9 +305,24 @@ def _gk_summary(results, order) -> dict:
     }
 
 
-def report_gk(name, out_dir):
+def fraction_page(names, groups, results):
+    """The damaged fraction of every seed of every loading against time."""
     import matplotlib.pyplot as plt
 
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for g, ls in zip(names, ["-", "--", ":", "-."]):
+        for v in groups[g]:
+            t, frac, mean, anyd = results[v]["_history"]
+            ax.plot(t, frac, ls, label=f"{g}, seed {results[v]['seed']}")
+    ax.set_xlabel("time")
+    ax.set_ylabel(f"fraction of particles with D >= {DAMAGED}")
+    ax.set_title("Damaged fraction against time, per flaw seed")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def report_gk(name, out_dir):
     runs = _latest_by_variant(name)
     results = {v: analyse_gk(ds) for v, ds in runs.items()}
     groups: dict[str, list[str]] = {}
@@ -316,19 +332,12 @@ def report_gk(name, out_dir):
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
         for g in names:
-            _gk_pages(pages, name, g, runs, results, groups[g])
-        fig, ax = plt.subplots(figsize=(7.5, 4.5))
-        for g, ls in zip(names, ["-", "--", ":", "-."]):
-            for v in groups[g]:
-                t, frac, mean, anyd = results[v]["_history"]
-                ax.plot(t, frac, ls, label=f"{g}, seed {results[v]['seed']}")
-        ax.set_xlabel("time")
-        ax.set_ylabel(f"fraction of particles with D >= {DAMAGED}")
-        ax.set_title("Damaged fraction against time, per flaw seed")
-        ax.legend(fontsize=7, ncol=2)
-        ax.grid(alpha=0.3)
-        pages.savefig(fig)
-        plt.close(fig)
+            first = groups[g][0]
+            ds = runs[first]
+            save_page(pages, maps_page(ds, f"{name}, {g} loading, seed {results[first]['seed']}: early and late",
+                                       _early_late(results[first], ds.sizes["time"])))
+            save_page(pages, seed_maps_page(g, runs, results, groups[g]))
+        save_page(pages, fraction_page(names, groups, results))
     out = _gk_summary(results, groups[names[0]])
     out["loading"] = names[0]
     for g in names[1:]:
@@ -348,6 +357,7 @@ class Settings(BaseModel):
     plate_size: list[float] | None = None
     bar_width: float | None = None
     waist_x: float | None = None
+
 
 @register("waisted_damage", "grady_kipp_hole", settings=Settings)
 def report(name: str, out_dir):

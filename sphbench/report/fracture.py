@@ -42,7 +42,7 @@ from pydantic import BaseModel, ConfigDict
 
 from ..runs import case_of, catalogue_runs
 from . import register
-from .common import pdf_pages, write_json
+from .common import pdf_pages, save_page, write_json
 
 BOND_RADIUS = 1.5  # spacings
 NOTCH_REACH = 3.0  # spacings
@@ -230,6 +230,61 @@ def analyse(ds) -> dict:
     return out
 
 
+def separation_page(name: str, v: str, ds, r: dict):
+    """Separation maps of one variant at six frames from just before the first broken bond to the end."""
+    import matplotlib.pyplot as plt
+
+    pos = ds.position.values
+    t = ds.time.values
+    nt = len(t)
+    f0 = r["_states"] and next((f for f, s in enumerate(r["_states"]) if s["broken"].any()), nt - 1)
+    frames = sorted(set(int(round(f)) for f in np.linspace(max(0, f0 - 2), nt - 1, 6)))
+    fig, axes = plt.subplots(2, 3, figsize=(12, 8.5), constrained_layout=True)
+    body = ds.body.values
+    for ax, f in zip(axes.ravel(), frames):
+        sep = r["_seps"][f]
+        ax.scatter(pos[f, :, 0], pos[f, :, 1], c=sep, s=1.5, cmap="inferno_r", vmin=0, vmax=0.5)
+        for k in r["_obst"]:
+            m = body == k
+            ax.scatter(pos[f, m, 0], pos[f, m, 1], s=1.5, c="tab:blue", alpha=0.35)
+        st = r["_states"][f]
+        ax.set_title(f"t = {t[f]:.0f}: {int(st['broken'].sum())} broken bonds, notch crack "
+                     f"{st['length']:.1f}", fontsize=8)
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=6)
+    fig.suptitle(f"{name}/{v}: separation (fraction of a particle's bonds beyond {r['broken_length']:.1f}); "
+                 f"blue: stiff inclusion", fontsize=9)
+    return fig
+
+
+def load_crack_page(results: dict):
+    """The load on the top row and the crack growth of every variant against time."""
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for v, r in results.items():
+        ts, load = r["_load"]
+        a1.plot(ts, load, lw=0.8, label=v)
+        if r["crack_initiation_time"] is not None:
+            a1.axvline(r["crack_initiation_time"], ls="--", lw=0.8, color="k")
+        if r["first_failure_time"] is not None:
+            a1.axvline(r["first_failure_time"], ls=":", lw=0.8, color="r")
+        h = r["_hist"]
+        a2.plot(h["time"], h["crack_length"], "o-", ms=3, label=f"{v}: notch crack length")
+        a2.plot(h["time"], np.asarray(h["broken_bonds"]) / 3.0, "--", label=f"{v}: broken bonds / 3")
+    a1.set_xlabel("time")
+    a1.set_ylabel("load on the top row")
+    a1.set_title("Load (dashed: notch crack starts; dotted red: first broken bond)", fontsize=9)
+    a1.legend(fontsize=7)
+    a1.grid(alpha=0.3)
+    a2.set_xlabel("time")
+    a2.set_ylabel("spacings")
+    a2.set_title("Crack growth", fontsize=9)
+    a2.legend(fontsize=7)
+    a2.grid(alpha=0.3)
+    return fig
+
+
 class Settings(BaseModel):
     """The [report] table of hard_precipitate and fibre_composite: notch tip, plate, obstacle bodies, crack rules."""
 
@@ -241,10 +296,9 @@ class Settings(BaseModel):
     broken_length: float | None = None
     main_variant: str | None = None
 
+
 @register("hard_precipitate", "fibre_composite", settings=Settings)
 def report(name: str, out_dir):
-    import matplotlib.pyplot as plt
-
     runs = catalogue_runs(name)
     if not runs:
         raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
@@ -255,52 +309,8 @@ def report(name: str, out_dir):
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
         for v, ds in runs.items():
-            r = results[v]
-            pos = ds.position.values
-            t = ds.time.values
-            nt = len(t)
-            f0 = r["_states"] and next((f for f, s in enumerate(r["_states"]) if s["broken"].any()), nt - 1)
-            frames = sorted(set(int(round(f)) for f in np.linspace(max(0, f0 - 2), nt - 1, 6)))
-            fig, axes = plt.subplots(2, 3, figsize=(12, 8.5), constrained_layout=True)
-            body = ds.body.values
-            for ax, f in zip(axes.ravel(), frames):
-                sep = r["_seps"][f]
-                ax.scatter(pos[f, :, 0], pos[f, :, 1], c=sep, s=1.5, cmap="inferno_r", vmin=0, vmax=0.5)
-                for k in r["_obst"]:
-                    m = body == k
-                    ax.scatter(pos[f, m, 0], pos[f, m, 1], s=1.5, c="tab:blue", alpha=0.35)
-                st = r["_states"][f]
-                ax.set_title(f"t = {t[f]:.0f}: {int(st['broken'].sum())} broken bonds, notch crack "
-                             f"{st['length']:.1f}", fontsize=8)
-                ax.set_aspect("equal")
-                ax.tick_params(labelsize=6)
-            fig.suptitle(f"{name}/{v}: separation (fraction of a particle's bonds beyond {r['broken_length']:.1f}); "
-                         f"blue: stiff inclusion", fontsize=9)
-            pages.savefig(fig)
-            plt.close(fig)
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
-        for v, r in results.items():
-            ts, load = r["_load"]
-            a1.plot(ts, load, lw=0.8, label=v)
-            if r["crack_initiation_time"] is not None:
-                a1.axvline(r["crack_initiation_time"], ls="--", lw=0.8, color="k")
-            if r["first_failure_time"] is not None:
-                a1.axvline(r["first_failure_time"], ls=":", lw=0.8, color="r")
-            h = r["_hist"]
-            a2.plot(h["time"], h["crack_length"], "o-", ms=3, label=f"{v}: notch crack length")
-            a2.plot(h["time"], np.asarray(h["broken_bonds"]) / 3.0, "--", label=f"{v}: broken bonds / 3")
-        a1.set_xlabel("time")
-        a1.set_ylabel("load on the top row")
-        a1.set_title("Load (dashed: notch crack starts; dotted red: first broken bond)", fontsize=9)
-        a1.legend(fontsize=7)
-        a1.grid(alpha=0.3)
-        a2.set_xlabel("time")
-        a2.set_ylabel("spacings")
-        a2.set_title("Crack growth", fontsize=9)
-        a2.legend(fontsize=7)
-        a2.grid(alpha=0.3)
-        pages.savefig(fig)
-        plt.close(fig)
+            save_page(pages, separation_page(name, v, ds, results[v]))
+        save_page(pages, load_crack_page(results))
     public = {v: {k: val for k, val in r.items() if not k.startswith("_")} for v, r in results.items()}
     for v, r in results.items():
         public[v]["crack_length_history"] = {k: r["_hist"][k] for k in ("time", "crack_length", "broken_bonds", "load")}

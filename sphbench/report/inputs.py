@@ -1,4 +1,6 @@
-"""The runs a report reads: the specs of a case's catalogue variants and sweep points (sphbench/runs.py decides which stored runs count)."""
+"""The runs a report reads: the specs of a case's catalogue variants and sweep points.
+
+sphbench/runs.py decides which stored runs count for them."""
 from __future__ import annotations
 
 from .. import runs

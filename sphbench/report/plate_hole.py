@@ -36,7 +36,7 @@ from ..reference.analytic import heywood_kt, kirsch_centreline
 from ..reference.fem_plate import plate_hole_fem
 from ..runs import case_of, catalogue_runs
 from . import register
-from .common import pdf_pages, write_json
+from .common import pdf_pages, save_page, write_json
 
 
 
@@ -127,6 +127,64 @@ def analyse(ds) -> dict:
     }
 
 
+def field_page(v: str, r: dict):
+    """The late-time sigma_yy / sigma_inf of one variant over the plate."""
+    import matplotlib.pyplot as plt
+
+    x0, prof, case = r["_field"]
+    fig, ax = plt.subplots(figsize=(7, 6))
+    sc = ax.scatter(x0[:, 0], x0[:, 1], c=prof, s=4 if len(x0) < 10000 else 1, cmap="jet", vmin=0, vmax=3.5)
+    fig.colorbar(sc, ax=ax, label=r"$\sigma_{yy}/\sigma_\infty$ (late-time average)")
+    ax.set_aspect("equal")
+    ax.set_title(f"plate_hole/{v}: $\\sigma_{{yy}}/\\sigma_\\infty$, {r['particles']} particles")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    return fig
+
+
+def profile_page(results: dict, main_key: str):
+    """The centre-line profile of every variant against the FEM, Kirsch and Heywood references."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    R = results[main_key]["_R"]
+    fem = results[main_key]["_fem"]
+    xx = np.linspace(R, 4 * R, 400)
+    ax.plot(xx / R, fem.centreline(xx), "k-", lw=1.5, label=f"FEM, same finite plate (peak {fem.scf:.3f})")
+    ax.plot(xx / R, kirsch_centreline(xx, R), "k--", lw=1, label="Kirsch, infinite plate (peak 3)")
+    ax.plot([1], [results[main_key]["heywood_kt_gross"]], "kD", ms=6, label="Heywood finite-width peak")
+    marks = ["o", "s", "^", "v"]
+    for k, (v, r) in enumerate(results.items()):
+        pr = r["_profile"]
+        ax.plot(pr["x"] / R, pr["sph"], marks[k % 4], mfc="none",
+                label=f"SPH {v} (R = {r['hole_radius_spacings']:.0f} dx): RMS vs FEM {r['profile_rms_error_fem']:.3f}, "
+                      f"edge {r['surface_ratio']:.2f} of FEM")
+    ax.axvspan(1, 1 + 1.5 / R, color="0.9", zorder=0)
+    ax.set_xlim(0.95, 4)
+    ax.set_xlabel("x / R on the centre line")
+    ax.set_ylabel(r"$\sigma_y(x, 0) / \sigma_\infty$")
+    ax.set_title("Centre-line profile (grey: within h of the hole edge, outside the error window)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def far_field_page(results: dict):
+    """The far-field stress of every variant against time."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4))
+    for v, r in results.items():
+        t, s = r["_sinf_t"]
+        ax.plot(t, s, label=f"{v}: mean $\\sigma_{{yy}}$ on the cuts")
+    ax.set_xlabel("time")
+    ax.set_ylabel(r"$\sigma_\infty$")
+    ax.set_title("Far-field stress grows with the imposed displacement")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
+
+
 class Settings(BaseModel):
     """The [report] table of plate_hole: the hole and plate (length units) and the averaged end fraction."""
 
@@ -136,10 +194,9 @@ class Settings(BaseModel):
     plate_size: list[float] | None = None
     average_last_fraction: float | None = None
 
+
 @register("plate_hole", settings=Settings)
 def report(name: str, out_dir):
-    import matplotlib.pyplot as plt
-
     by_var = catalogue_runs(name)
     if not by_var:
         raise FileNotFoundError(f"no complete run of {name}'s catalogue variants: run `sphbench run {name}` first")
@@ -150,49 +207,9 @@ def report(name: str, out_dir):
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
         for v, r in results.items():
-            x0, prof, case = r["_field"]
-            fig, ax = plt.subplots(figsize=(7, 6))
-            sc = ax.scatter(x0[:, 0], x0[:, 1], c=prof, s=4 if len(x0) < 10000 else 1, cmap="jet", vmin=0, vmax=3.5)
-            fig.colorbar(sc, ax=ax, label=r"$\sigma_{yy}/\sigma_\infty$ (late-time average)")
-            ax.set_aspect("equal")
-            ax.set_title(f"plate_hole/{v}: $\\sigma_{{yy}}/\\sigma_\\infty$, {r['particles']} particles")
-            ax.set_xlabel("x")
-            ax.set_ylabel("y")
-            pages.savefig(fig)
-            plt.close(fig)
-        fig, ax = plt.subplots(figsize=(7.5, 5))
-        R = results[main_key]["_R"]
-        fem = results[main_key]["_fem"]
-        xx = np.linspace(R, 4 * R, 400)
-        ax.plot(xx / R, fem.centreline(xx), "k-", lw=1.5, label=f"FEM, same finite plate (peak {fem.scf:.3f})")
-        ax.plot(xx / R, kirsch_centreline(xx, R), "k--", lw=1, label="Kirsch, infinite plate (peak 3)")
-        ax.plot([1], [results[main_key]["heywood_kt_gross"]], "kD", ms=6, label="Heywood finite-width peak")
-        marks = ["o", "s", "^", "v"]
-        for k, (v, r) in enumerate(results.items()):
-            pr = r["_profile"]
-            ax.plot(pr["x"] / R, pr["sph"], marks[k % 4], mfc="none",
-                    label=f"SPH {v} (R = {r['hole_radius_spacings']:.0f} dx): RMS vs FEM {r['profile_rms_error_fem']:.3f}, "
-                          f"edge {r['surface_ratio']:.2f} of FEM")
-        ax.axvspan(1, 1 + 1.5 / R, color="0.9", zorder=0)
-        ax.set_xlim(0.95, 4)
-        ax.set_xlabel("x / R on the centre line")
-        ax.set_ylabel(r"$\sigma_y(x, 0) / \sigma_\infty$")
-        ax.set_title("Centre-line profile (grey: within h of the hole edge, outside the error window)")
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-        pages.savefig(fig)
-        plt.close(fig)
-        fig, ax = plt.subplots(figsize=(7.5, 4))
-        for v, r in results.items():
-            t, s = r["_sinf_t"]
-            ax.plot(t, s, label=f"{v}: mean $\\sigma_{{yy}}$ on the cuts")
-        ax.set_xlabel("time")
-        ax.set_ylabel(r"$\sigma_\infty$")
-        ax.set_title("Far-field stress grows with the imposed displacement")
-        ax.legend(fontsize=8)
-        ax.grid(alpha=0.3)
-        pages.savefig(fig)
-        plt.close(fig)
+            save_page(pages, field_page(v, r))
+        save_page(pages, profile_page(results, main_key))
+        save_page(pages, far_field_page(results))
     public = {v: {k: val for k, val in r.items() if not k.startswith("_")} for v, r in results.items()}
     out = dict(public[main_key])
     out["variants"] = public

@@ -27,9 +27,9 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from .. import measures
-from ..runs import case_of, catalogue_runs, reported as current_runs
+from ..runs import case_of, catalogue_runs, reported
 from . import register
-from .common import finish_page, pdf_pages, write_json
+from .common import finish, pdf_pages, save_page, write_json
 from .inputs import sweep_cases
 
 
@@ -98,7 +98,7 @@ def stress_sweep(name: str) -> dict:
     """The points of the case's sweeps that vary the artificial stress (sweeps/
     rings_stress.toml), analysed: variant -> lists over eps, sorted."""
     rows = {}
-    for ds in current_runs(sweep_cases(name)).values():
+    for ds in reported(sweep_cases(name)).values():
         a = case_of(ds).physics.artificial_stress
         if a is None:
             continue
@@ -115,15 +115,70 @@ def stress_sweep(name: str) -> dict:
     return out
 
 
+def snapshots_page(v: str, r: dict):
+    """One variant's rings at the snapshot frames, the particles of broken initial-neighbour pairs circled."""
+    import matplotlib.pyplot as plt
+
+    ks = _snap_frames(r)
+    x, b = r["_x"], r["_body"]
+    # particles whose initial-neighbour pairs broke, marked
+    pairs = measures.initial_pairs(x[0], b, 1.5)
+    fig, axes = plt.subplots(len(ks), 1, figsize=(8.5, 2.6 * len(ks)))
+    axes = np.atleast_1d(axes)
+    for ax, k in zip(axes, ks):
+        br = pairs[measures.broken_pairs(x[k], pairs, r["_cutoff"])]
+        mark = np.zeros(len(b), bool)
+        mark[br.ravel()] = True
+        for kk, colr in ((0, "tab:blue"), (1, "tab:red")):
+            p = x[k, b == kk]
+            ax.scatter(p[:, 0], p[:, 1], s=0.6, c=colr)
+        ax.scatter(x[k, mark, 0], x[k, mark, 1], s=5, facecolors="none", edgecolors="k", lw=0.4)
+        ax.set_aspect("equal")
+        ax.set_title(f"{v}: t = {r['_t'][k]:.0f}, closest distance {r['_gaps'][k]:.2f}, "
+                     f"broken neighbour pairs {r['_broken'][k]} (circled)", fontsize=8)
+        ax.tick_params(labelsize=6)
+    fig.tight_layout()
+    return fig
+
+
+def fracture_page(res: dict):
+    """Broken initial-neighbour pairs and the closest A-B distance of every variant against time."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for v, r in res.items():
+        axes[0].plot(r["_t"], r["_broken"], label=f"{v}: {r['fracture_measure']} at the end")
+        axes[1].plot(r["_t"], r["_gaps"], label=f"{v}: {'rebounded' if r['rebounded'] else 'not apart'}")
+    axes[1].axhline(3.0, color="k", lw=0.6, ls=":")
+    axes[0].set_ylabel("broken initial-neighbour pairs (beyond 2h)")
+    axes[1].set_ylabel("closest A-B distance")
+    axes[1].set_yscale("log")
+    return finish(fig, axes, "time", "Fracture measure and contact, artificial stress off / on")
+
+
+def stress_sweep_page(sweep: dict):
+    """Fracture and restitution against the artificial-stress coefficient (sweeps/rings_stress)."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for v, s in sweep.items():
+        axes[0].plot(s["eps"], s["fracture_measure"], "o-", label=f"{v}: at the end")
+        axes[0].plot(s["eps"], s["fracture_max"], "x:", label=f"{v}: largest over the run")
+        axes[1].plot(s["eps"], s["restitution"], "o-", label=v)
+    axes[0].set_ylabel("broken initial-neighbour pairs")
+    axes[1].set_ylabel("restitution (relative x-velocity out / in)")
+    return finish(fig, axes, "artificial stress eps (n = 6)",
+                  "sweeps/rings_stress: fracture against the artificial-stress coefficient")
+
+
 class Settings(BaseModel):
     """rubber_rings has no [report] settings."""
 
     model_config = ConfigDict(extra="forbid", strict=True)
 
+
 @register("rubber_rings", settings=Settings, sweeps=("rings_stress",))
 def report(name: str, out_dir):
-    import matplotlib.pyplot as plt
-
     by_var = catalogue_runs(name)
     if not by_var:
         raise FileNotFoundError(f"no run of {name}: run `sphbench run {name}` first")
@@ -131,47 +186,11 @@ def report(name: str, out_dir):
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
         for v, r in res.items():
-            ks = _snap_frames(r)
-            x, b = r["_x"], r["_body"]
-            # particles whose initial-neighbour pairs broke, marked
-            pairs = measures.initial_pairs(x[0], b, 1.5)
-            fig, axes = plt.subplots(len(ks), 1, figsize=(8.5, 2.6 * len(ks)))
-            axes = np.atleast_1d(axes)
-            for ax, k in zip(axes, ks):
-                br = pairs[measures.broken_pairs(x[k], pairs, r["_cutoff"])]
-                mark = np.zeros(len(b), bool)
-                mark[br.ravel()] = True
-                for kk, colr in ((0, "tab:blue"), (1, "tab:red")):
-                    p = x[k, b == kk]
-                    ax.scatter(p[:, 0], p[:, 1], s=0.6, c=colr)
-                ax.scatter(x[k, mark, 0], x[k, mark, 1], s=5, facecolors="none", edgecolors="k", lw=0.4)
-                ax.set_aspect("equal")
-                ax.set_title(f"{v}: t = {r['_t'][k]:.0f}, closest distance {r['_gaps'][k]:.2f}, "
-                             f"broken neighbour pairs {r['_broken'][k]} (circled)", fontsize=8)
-                ax.tick_params(labelsize=6)
-            fig.tight_layout()
-            pages.savefig(fig)
-            plt.close(fig)
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-        for v, r in res.items():
-            axes[0].plot(r["_t"], r["_broken"], label=f"{v}: {r['fracture_measure']} at the end")
-            axes[1].plot(r["_t"], r["_gaps"], label=f"{v}: {'rebounded' if r['rebounded'] else 'not apart'}")
-        axes[1].axhline(3.0, color="k", lw=0.6, ls=":")
-        axes[0].set_ylabel("broken initial-neighbour pairs (beyond 2h)")
-        axes[1].set_ylabel("closest A-B distance")
-        axes[1].set_yscale("log")
-        finish_page(pages, fig, axes, "time", "Fracture measure and contact, artificial stress off / on")
+            save_page(pages, snapshots_page(v, r))
+        save_page(pages, fracture_page(res))
         sweep = stress_sweep(name)
         if sweep:
-            fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-            for v, s in sweep.items():
-                axes[0].plot(s["eps"], s["fracture_measure"], "o-", label=f"{v}: at the end")
-                axes[0].plot(s["eps"], s["fracture_max"], "x:", label=f"{v}: largest over the run")
-                axes[1].plot(s["eps"], s["restitution"], "o-", label=v)
-            axes[0].set_ylabel("broken initial-neighbour pairs")
-            axes[1].set_ylabel("restitution (relative x-velocity out / in)")
-            finish_page(pages, fig, axes, "artificial stress eps (n = 6)",
-                        "sweeps/rings_stress: fracture against the artificial-stress coefficient")
+            save_page(pages, stress_sweep_page(sweep))
     public = {v: {k: val for k, val in r.items() if not k.startswith("_")} for v, r in res.items()}
     out = {"fracture_measure": {v: r["fracture_measure"] for v, r in public.items()},
            "fractured": {v: r["fractured"] for v, r in public.items()},

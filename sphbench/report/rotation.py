@@ -37,9 +37,9 @@ from pydantic import BaseModel, ConfigDict
 
 from .. import measures
 from ..reference.analytic import fit_rotation_dissipation
-from ..runs import case_of, reported as current_runs
+from ..runs import case_of, reported
 from . import register
-from .common import pdf_pages, write_json
+from .common import pdf_pages, save_page, write_json
 
 
 
@@ -134,10 +134,92 @@ def analyse(ds) -> dict:
 
 def _latest_by_variant(name):
     """The run of each catalogue variant as specified now that ran to its end or
-    stopped unstable (collisions.current_runs)."""
+    stopped unstable (runs.reported)."""
     from ..catalogue import load_all
 
-    return {ds.attrs.get("variant") or "base": ds for ds in current_runs(load_all(name)).values()}
+    return {ds.attrs.get("variant") or "base": ds for ds in reported(load_all(name)).values()}
+
+
+def rotation_page(res: dict, groups: list):
+    """Rotation and L / L0 against time of each variant, the Appendix spin and the elastic one side by side."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    for col, (label, vs) in enumerate(groups):
+        for v in vs:
+            s = res[v]["_series"]
+            axes[0, col].plot(s["tf"] / s["T"], s["angle"], label=v)
+            axes[1, col].plot(s["ts"] / s["T"], s["L"], label=v)
+        if vs:
+            w0 = res[vs[0]]["omega0"]
+            axes[0, col].plot([0, 1.1], [0, 396], "k:", lw=0.8, label="rigid, no loss")
+            axes[0, col].set_title(f"{label}: omega0 = {w0:g}, rim speed {res[vs[0]]['rim_speed_over_c']:.2f} c")
+        axes[0, col].axhline(360, color="0.6", lw=0.6)
+        axes[1, col].axhline(res[vs[0]]["l_threshold"] if vs else 0.9, color="r", lw=0.6, ls="--")
+        axes[0, col].set_ylabel("rotation (degrees, best-fit rigid)")
+        axes[1, col].set_ylabel("L / L0")
+        axes[1, col].set_xlabel("t / (2 pi / omega0)")
+        for a in axes[:, col]:
+            a.grid(alpha=0.3)
+            if vs:
+                a.legend(fontsize=7)
+    fig.suptitle("Spinning ball (A.4): rotation and angular momentum (XSPH eps 0 / 0.5; corrected = kernel gradient correction)",
+                 fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def dissipation_page(res: dict, groups: list):
+    """The rim angular velocity against time and the dissipation fit (3.4) of each variant."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    for col, (label, vs) in enumerate(groups):
+        ax = axes[col]
+        for v in vs:
+            r = res[v]
+            s = r["_series"]
+            line, = ax.plot(s["tf"], s["w_rim"], label=f"{v}: rim spin")
+            if r["dissipation_linear"] is not None:
+                win = s["angle"] <= r["fit_degrees"]
+                tt = s["tf"][win]
+                ax.plot(tt, r["dissipation_linear_omega0"] - r["dissipation_linear"] * tt, "--", color=line.get_color(),
+                        label=f"(3.4) fit over {r['fit_degrees']:.0f} deg: D = {r['dissipation_linear']:.2e}")
+        if label == "appendix" and vs:
+            w0 = res[vs[0]]["omega0"]
+            tt = np.linspace(0, w0 / 0.0025, 50)
+            ax.plot(tt, w0 - 0.0025 * tt, "k:", label="thesis D = 0.0025")
+        ax.set_xlabel("time")
+        ax.set_ylabel("rim angular velocity")
+        ax.set_title(f"{label}: the dissipation fit (3.4)")
+        ax.grid(alpha=0.3)
+        if vs:
+            ax.legend(fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
+def snapshots_page(v: str, r: dict):
+    """One variant at 0, 1/3, 2/3 and the end of its run, particles coloured by their initial angle."""
+    import matplotlib.pyplot as plt
+
+    s = r["_series"]
+    x = s["x"]
+    th0 = np.arctan2(x[0, :, 1] - x[0, :, 1].mean(), x[0, :, 0] - x[0, :, 0].mean())
+    ks = [0, len(x) // 3, 2 * len(x) // 3, len(x) - 1]
+    fig, axes = plt.subplots(1, 4, figsize=(11, 3.2))
+    lim = max(np.abs(x[ks][np.isfinite(x[ks])]).max(), 1.0) * 1.05
+    for a, k in zip(axes, ks):
+        a.scatter(x[k, :, 0], x[k, :, 1], c=th0, cmap="hsv", s=3)
+        a.set_aspect("equal")
+        a.set_xlim(-lim, lim)
+        a.set_ylim(-lim, lim)
+        a.set_title(f"t = {s['tf'][k]:.0f}, {s['angle'][k]:.0f} deg", fontsize=8)
+        a.tick_params(labelsize=6)
+    fig.suptitle(f"{v}: particles coloured by initial angle; L/L0 after one turn {r['l_retained_one_turn']:.3f}"
+                 f"{'' if r['turn_completed'] else ' (turn not completed: at the nominal turn time)'}", fontsize=9)
+    fig.tight_layout()
+    return fig
 
 
 class Settings(BaseModel):
@@ -149,10 +231,9 @@ class Settings(BaseModel):
     fit_degrees: float | None = None
     thesis_dissipation: float | None = None
 
+
 @register("angular_momentum", settings=Settings)
 def report(name: str, out_dir):
-    import matplotlib.pyplot as plt
-
     by_var = _latest_by_variant(name)
     if not by_var:
         raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
@@ -161,77 +242,10 @@ def report(name: str, out_dir):
     groups = [("appendix", [v for v in res if res[v]["rim_speed_over_c"] > 0.5]),
               ("elastic", [v for v in res if res[v]["rim_speed_over_c"] <= 0.5])]
     with pdf_pages(pdf) as pages:
-        fig, axes = plt.subplots(2, 2, figsize=(11, 8))
-        for col, (label, vs) in enumerate(groups):
-            for v in vs:
-                s = res[v]["_series"]
-                axes[0, col].plot(s["tf"] / s["T"], s["angle"], label=v)
-                axes[1, col].plot(s["ts"] / s["T"], s["L"], label=v)
-            if vs:
-                w0 = res[vs[0]]["omega0"]
-                axes[0, col].plot([0, 1.1], [0, 396], "k:", lw=0.8, label="rigid, no loss")
-                axes[0, col].set_title(f"{label}: omega0 = {w0:g}, rim speed {res[vs[0]]['rim_speed_over_c']:.2f} c")
-            axes[0, col].axhline(360, color="0.6", lw=0.6)
-            axes[1, col].axhline(res[vs[0]]["l_threshold"] if vs else 0.9, color="r", lw=0.6, ls="--")
-            axes[0, col].set_ylabel("rotation (degrees, best-fit rigid)")
-            axes[1, col].set_ylabel("L / L0")
-            axes[1, col].set_xlabel("t / (2 pi / omega0)")
-            for a in axes[:, col]:
-                a.grid(alpha=0.3)
-                if vs:
-                    a.legend(fontsize=7)
-        fig.suptitle("Spinning ball (A.4): rotation and angular momentum (XSPH eps 0 / 0.5; corrected = kernel gradient correction)",
-                     fontsize=9)
-        fig.tight_layout()
-        pages.savefig(fig)
-        plt.close(fig)
-
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-        for col, (label, vs) in enumerate(groups):
-            ax = axes[col]
-            for v in vs:
-                r = res[v]
-                s = r["_series"]
-                line, = ax.plot(s["tf"], s["w_rim"], label=f"{v}: rim spin")
-                if r["dissipation_linear"] is not None:
-                    win = s["angle"] <= r["fit_degrees"]
-                    tt = s["tf"][win]
-                    ax.plot(tt, r["dissipation_linear_omega0"] - r["dissipation_linear"] * tt, "--", color=line.get_color(),
-                            label=f"(3.4) fit over {r['fit_degrees']:.0f} deg: D = {r['dissipation_linear']:.2e}")
-            if label == "appendix" and vs:
-                w0 = res[vs[0]]["omega0"]
-                tt = np.linspace(0, w0 / 0.0025, 50)
-                ax.plot(tt, w0 - 0.0025 * tt, "k:", label="thesis D = 0.0025")
-            ax.set_xlabel("time")
-            ax.set_ylabel("rim angular velocity")
-            ax.set_title(f"{label}: the dissipation fit (3.4)")
-            ax.grid(alpha=0.3)
-            if vs:
-                ax.legend(fontsize=6)
-        fig.tight_layout()
-        pages.savefig(fig)
-        plt.close(fig)
-
-        # snapshots: each variant at 0, 1/3, 2/3 and the end of its run
+        save_page(pages, rotation_page(res, groups))
+        save_page(pages, dissipation_page(res, groups))
         for v, r in res.items():
-            s = r["_series"]
-            x = s["x"]
-            th0 = np.arctan2(x[0, :, 1] - x[0, :, 1].mean(), x[0, :, 0] - x[0, :, 0].mean())
-            ks = [0, len(x) // 3, 2 * len(x) // 3, len(x) - 1]
-            fig, axes = plt.subplots(1, 4, figsize=(11, 3.2))
-            lim = max(np.abs(x[ks][np.isfinite(x[ks])]).max(), 1.0) * 1.05
-            for a, k in zip(axes, ks):
-                a.scatter(x[k, :, 0], x[k, :, 1], c=th0, cmap="hsv", s=3)
-                a.set_aspect("equal")
-                a.set_xlim(-lim, lim)
-                a.set_ylim(-lim, lim)
-                a.set_title(f"t = {s['tf'][k]:.0f}, {s['angle'][k]:.0f} deg", fontsize=8)
-                a.tick_params(labelsize=6)
-            fig.suptitle(f"{v}: particles coloured by initial angle; L/L0 after one turn {r['l_retained_one_turn']:.3f}"
-                         f"{'' if r['turn_completed'] else ' (turn not completed: at the nominal turn time)'}", fontsize=9)
-            fig.tight_layout()
-            pages.savefig(fig)
-            plt.close(fig)
+            save_page(pages, snapshots_page(v, r))
     public = {v: {k: val for k, val in r.items() if not k.startswith("_")} for v, r in res.items()}
     out = {"l_retained_one_turn": {v: r["l_retained_one_turn"] for v, r in public.items()},
            "angle_at_l_below": {v: r["angle_at_l_below"] for v, r in public.items()},

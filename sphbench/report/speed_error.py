@@ -32,7 +32,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict
 
 from . import register
-from .common import pdf_pages, write_json
+from .common import pdf_pages, save_page, write_json
 from .inputs import sweep_runs
 
 SWEEP = "plate_hole_resolution"
@@ -125,16 +125,96 @@ def _columns(points, keys, orders=()) -> dict:
     return out
 
 
+def cost_page(series: dict, data: dict, xkey: str, xlabel: str):
+    """Profile error and surface ratio of every series against wall time or particles."""
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
+    for label, ps in series.items():
+        ps = sorted(ps, key=lambda p: p[xkey])
+        axs[0].loglog([p[xkey] for p in ps], [p["profile_rms_error_fem"] for p in ps], "o-", label=label)
+        axs[1].semilogx([p[xkey] for p in ps], [p["surface_ratio"] for p in ps], "o-", label=label)
+        for p in ps:
+            axs[0].annotate(f"R={p['radius']:.0f}dx", (p[xkey], p["profile_rms_error_fem"]), fontsize=6)
+    axs[0].set_xlabel(xlabel)
+    axs[0].set_ylabel(r"RMS of SPH - FEM, $\sigma_y/\sigma_\infty$")
+    axs[0].set_title(f"profile error (order {data['convergence_order']:.2f} in dx)")
+    axs[1].set_xlabel(xlabel)
+    axs[1].set_ylabel("hole-edge particle / FEM")
+    axs[1].axhline(1.0, color="k", lw=0.8)
+    axs[1].set_title("surface ratio")
+    for ax in axs:
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    fig.suptitle("A.1 plate with a hole: accuracy against cost")
+    fig.tight_layout()
+    return fig
+
+
+def error_layers_page(data: dict, ramped: list, total: list):
+    """Where the error lives: the surface layer, the far field, and each frame, against particles."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    n = data["particles"]
+    ax.loglog(n, data["profile_rms_error_fem"], "o-", label="R + h <= x <= 3R (profile_rms_error_fem)")
+    ax.loglog(n, data["profile_rms_error_fem_far"], "s-", label="1.5R <= x <= 3R, time-averaged")
+    ax.loglog(n, data["frame_rms_error_fem_far_median"], "x:", label="1.5R <= x <= 3R, single frames (median)")
+    if ramped:
+        nr = [p["particles"] for p in ramped]
+        ax.loglog(nr, data["ramped"]["profile_rms_error_fem_far"], "s--", label="ramped loading: 1.5R..3R, time-averaged")
+        ax.loglog(nr, data["ramped"]["frame_rms_error_fem_far_median"], "x--", label="ramped loading: single frames")
+        ax.loglog(nr, data["ramped"]["profile_roughness_far"], "d:", label="ramped loading: particle-scale roughness")
+    if total:
+        nt = data["total"]["particles"]
+        ax.loglog(nt, data["total"]["profile_rms_error_fem_far"], "s-", color="k",
+                  label="total Lagrangian, ramped: 1.5R..3R, time-averaged")
+        ax.loglog(nt, data["total"]["profile_roughness_far"], "d-", color="0.5",
+                  label="total Lagrangian, ramped: particle-scale roughness")
+    for x_, e_, r_ in zip(n, data["profile_rms_error_fem"], data["radius"]):
+        ax.annotate(f"R={r_:.0f}dx", (x_, e_), fontsize=6)
+    ax.set_xlabel("particles")
+    ax.set_ylabel(r"RMS of SPH - FEM, $\sigma_y/\sigma_\infty$")
+    ax.set_title("A.1 plate: the time-averaged error against what one frame is off by (stress waves)", fontsize=9)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def dynamic_page(dyn: dict):
+    """The A.6 penalty bounce: restitution error against wall time and restitution against particles."""
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
+    axs[0].loglog(dyn["wall_seconds"], dyn["restitution_error"], "o-")
+    for w, e, r in zip(dyn["wall_seconds"], dyn["restitution_error"], dyn["radius"]):
+        axs[0].annotate(f"R={r:.0f}dx", (w, e), fontsize=7)
+    axs[0].set_xlabel("wall time [s]")
+    axs[0].set_ylabel("|e - e_extrapolated|")
+    axs[0].set_title(f"restitution error (order {dyn['convergence_order']:.2f})")
+    axs[1].semilogx(dyn["particles"], dyn["restitution"], "o-")
+    axs[1].axhline(dyn["restitution_extrapolated"], color="k", lw=0.8, label="Richardson extrapolation")
+    axs[1].set_xlabel("particles")
+    axs[1].set_ylabel("coefficient of restitution")
+    axs[1].legend(fontsize=7)
+    for ax in axs:
+        ax.grid(alpha=0.3, which="both")
+    fig.suptitle("A.6 penalty bounce: a dynamic case, accuracy against cost")
+    fig.tight_layout()
+    return fig
+
+
 class Settings(BaseModel):
     """speed_error reads sweeps only: no [report] settings."""
 
     model_config = ConfigDict(extra="forbid", strict=True)
 
+
 @register("speed_error", settings=Settings, cases=(), sweeps=("plate_hole_resolution", "penalty_bounce_resolution"))
 def report(name, out_dir):
-    import matplotlib.pyplot as plt
-
     pts = _points()
+
     def is_main(p, loading="step", formulation="updated"):
         return (p["kernel"] == "cubic_spline" and abs(p["cfl"] - 0.3) < 1e-12 and p["loading"] == loading
                 and p["formulation"] == formulation)
@@ -167,73 +247,10 @@ def report(name, out_dir):
         series.setdefault(label, []).append(p)
     with pdf_pages(pdf) as pages:
         for xkey, xlabel in (("wall_seconds", "wall time [s]"), ("particles", "particles")):
-            fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
-            for label, ps in series.items():
-                ps = sorted(ps, key=lambda p: p[xkey])
-                axs[0].loglog([p[xkey] for p in ps], [p["profile_rms_error_fem"] for p in ps], "o-", label=label)
-                axs[1].semilogx([p[xkey] for p in ps], [p["surface_ratio"] for p in ps], "o-", label=label)
-                for p in ps:
-                    axs[0].annotate(f"R={p['radius']:.0f}dx", (p[xkey], p["profile_rms_error_fem"]), fontsize=6)
-            axs[0].set_xlabel(xlabel)
-            axs[0].set_ylabel(r"RMS of SPH - FEM, $\sigma_y/\sigma_\infty$")
-            axs[0].set_title(f"profile error (order {data['convergence_order']:.2f} in dx)")
-            axs[1].set_xlabel(xlabel)
-            axs[1].set_ylabel("hole-edge particle / FEM")
-            axs[1].axhline(1.0, color="k", lw=0.8)
-            axs[1].set_title("surface ratio")
-            for ax in axs:
-                ax.grid(alpha=0.3, which="both")
-                ax.legend(fontsize=7)
-            fig.suptitle("A.1 plate with a hole: accuracy against cost")
-            fig.tight_layout()
-            pages.savefig(fig)
-            plt.close(fig)
-        # where the error lives: the surface layer, the far field, and each frame
-        fig, ax = plt.subplots(figsize=(7.5, 4.5))
-        n = data["particles"]
-        ax.loglog(n, data["profile_rms_error_fem"], "o-", label="R + h <= x <= 3R (profile_rms_error_fem)")
-        ax.loglog(n, data["profile_rms_error_fem_far"], "s-", label="1.5R <= x <= 3R, time-averaged")
-        ax.loglog(n, data["frame_rms_error_fem_far_median"], "x:", label="1.5R <= x <= 3R, single frames (median)")
-        if ramped:
-            nr = [p["particles"] for p in ramped]
-            ax.loglog(nr, data["ramped"]["profile_rms_error_fem_far"], "s--", label="ramped loading: 1.5R..3R, time-averaged")
-            ax.loglog(nr, data["ramped"]["frame_rms_error_fem_far_median"], "x--", label="ramped loading: single frames")
-            ax.loglog(nr, data["ramped"]["profile_roughness_far"], "d:", label="ramped loading: particle-scale roughness")
-        if total:
-            nt = data["total"]["particles"]
-            ax.loglog(nt, data["total"]["profile_rms_error_fem_far"], "s-", color="k",
-                      label="total Lagrangian, ramped: 1.5R..3R, time-averaged")
-            ax.loglog(nt, data["total"]["profile_roughness_far"], "d-", color="0.5",
-                      label="total Lagrangian, ramped: particle-scale roughness")
-        for x_, e_, r_ in zip(n, data["profile_rms_error_fem"], data["radius"]):
-            ax.annotate(f"R={r_:.0f}dx", (x_, e_), fontsize=6)
-        ax.set_xlabel("particles")
-        ax.set_ylabel(r"RMS of SPH - FEM, $\sigma_y/\sigma_\infty$")
-        ax.set_title("A.1 plate: the time-averaged error against what one frame is off by (stress waves)", fontsize=9)
-        ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        pages.savefig(fig)
-        plt.close(fig)
+            save_page(pages, cost_page(series, data, xkey, xlabel))
+        save_page(pages, error_layers_page(data, ramped, total))
         dyn = data["dynamic"]
         if dyn and dyn.get("restitution_error"):
-            fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
-            axs[0].loglog(dyn["wall_seconds"], dyn["restitution_error"], "o-")
-            for w, e, r in zip(dyn["wall_seconds"], dyn["restitution_error"], dyn["radius"]):
-                axs[0].annotate(f"R={r:.0f}dx", (w, e), fontsize=7)
-            axs[0].set_xlabel("wall time [s]")
-            axs[0].set_ylabel("|e - e_extrapolated|")
-            axs[0].set_title(f"restitution error (order {dyn['convergence_order']:.2f})")
-            axs[1].semilogx(dyn["particles"], dyn["restitution"], "o-")
-            axs[1].axhline(dyn["restitution_extrapolated"], color="k", lw=0.8, label="Richardson extrapolation")
-            axs[1].set_xlabel("particles")
-            axs[1].set_ylabel("coefficient of restitution")
-            axs[1].legend(fontsize=7)
-            for ax in axs:
-                ax.grid(alpha=0.3, which="both")
-            fig.suptitle("A.6 penalty bounce: a dynamic case, accuracy against cost")
-            fig.tight_layout()
-            pages.savefig(fig)
-            plt.close(fig)
+            save_page(pages, dynamic_page(dyn))
     js = write_json(out_dir / "speed_error.json", data)
     return pdf, js

@@ -31,7 +31,7 @@ def _normals(p, body=None):
     nn = np.zeros(n, np.int64)
     C.surface_flags3(p, body, s, i, 4 * H * H, float(C.full_count(3, H)), flag)
     C.own_normals3(p, body, flag, s, i, H, own)
-    C.corner_normals3(p, body, flag, s, i, H, 1.0, own, own0, ref, nrm, nn)
+    C.corner_normals3(p, body, flag, s, i, H, 1.0, own, own0, ref, nrm, nn, np.ones(n, np.bool_))
     return flag, own, (own0, ref), nrm, nn
 
 

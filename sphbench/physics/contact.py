@@ -469,17 +469,19 @@ def _face_support(i, c, x, body, nstart, nidx, supp2, tol, flat):
 
 
 @njit(parallel=True, cache=True)
-def corner_normals3(x, body, flag, nstart, nidx, h, dxs, own, own0, ref, nrm, nn):
-    """The normals of every surface particle (one on a face, up to three at edges and
-    corners: rules above). For an edge or corner, own0 keeps the own normal they were
-    picked with and the direction to ref, the same-body neighbour furthest from the
-    line of the own normal (turn_normals3)."""
+def corner_normals3(x, body, flag, nstart, nidx, h, dxs, own, own0, ref, nrm, nn, redo):
+    """The normals of every surface particle with redo[i] (one on a face, up to three
+    at edges and corners: rules above). For an edge or corner, own0 keeps the own
+    normal they were picked with and the direction to ref, the same-body neighbour
+    furthest from the line of the own normal (turn_normals3)."""
     n = x.shape[0]
     supp2 = 4.0 * h * h
     tol = OPEN_TOL * dxs
     flat = FACE_FLAT * dxs
     cmax = math.cos(CORNER_MIN_ANGLE)
     for i in prange(n):
+        if not redo[i]:
+            continue
         for a in range(3):
             own0[i, a] = own[i, a]
             own0[i, 3 + a] = 0.0
@@ -698,6 +700,13 @@ def contact_forces3(x, v, m, dt, acc, grp, nrm, nn, cstart, cidx, par):
         fz = 0.0
         for k in range(cstart[i], cstart[i + 1]):
             j = cidx[k]
+            rx = x[j, 0] - x[i, 0]
+            ry = x[j, 1] - x[i, 1]
+            rz = x[j, 2] - x[i, 2]
+            R = par[grp[i], grp[j], P_R]
+            dxs = par[grp[i], grp[j], P_DX]
+            if rx * rx + ry * ry + rz * rz >= R * R + 2.0 * dxs * dxs:  # beyond every zone (a skin entry)
+                continue
             if nn[i] > 0 and par[grp[i], grp[j], P_ZONES] > 0.0:
                 gx, gy, gz, gn = zone_force3(i, j, x, v, m, nrm, nn, par[grp[i], grp[j]], dt)
                 fx -= gx
@@ -782,11 +791,16 @@ class Contact(Term):
         ex["c_start"] = start
         ex["c_index"] = index
         if self.dim == 3:
+            # normals are picked again only where a flag changed (and at the first build):
+            # elsewhere they have turned with the particle since they were picked, and a
+            # new pick would cost more than the rest of the step (O(row^2) per particle)
+            old = ex["c_flag"].copy()
             surface_flags3(st.x, ex["c_body"], sim.nlist[0], sim.nlist[1], 4.0 * self.h * self.h,
                            float(self.full), ex["c_flag"])
+            redo = (ex["c_flag"] != old) | ((ex["c_nn"] == 0) & (ex["c_flag"] > 0))
             own_normals3(st.x, ex["c_body"], ex["c_flag"], sim.nlist[0], sim.nlist[1], self.h, ex["c_own"])
             corner_normals3(st.x, ex["c_body"], ex["c_flag"], sim.nlist[0], sim.nlist[1], self.h, self.dx,
-                            ex["c_own"], ex["c_own0"], ex["c_ref"], ex["c_nrm"], ex["c_nn"])
+                            ex["c_own"], ex["c_own0"], ex["c_ref"], ex["c_nrm"], ex["c_nn"], redo)
         else:
             surface_flags(st.x, ex["c_body"], sim.nlist[0], sim.nlist[1], 4.0 * self.h * self.h,
                           float(self.full), ex["c_flag"])

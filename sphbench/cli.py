@@ -179,7 +179,7 @@ def validate(paths: Optional[List[str]] = typer.Argument(None, help="TOML files,
 
 
 @app.command()
-def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
+def run(case: Optional[str] = typer.Argument(None, help="case name (see `sphbench list`); not needed with --spec"),
         variant: Optional[str] = typer.Option(None, "--variant", help="run only this variant"),
         set_: Optional[List[str]] = typer.Option(None, "--set", help="override key=value, e.g. time.t_end=100"),
         spec: Optional[Path] = typer.Option(None, "--spec", help="run this TOML file instead of a catalogue case"),
@@ -197,6 +197,8 @@ def run(case: str = typer.Argument(..., help="case name (see `sphbench list`)"),
     from .store import StoreError
 
     _threads(threads)
+    if case is None and spec is None:
+        fail("case: give a case name (see `sphbench list`) or --spec FILE")
     cases = _cases(case, variant, set_, spec, allow_large)
     set_threads(threads)
     from .scene import build_scene

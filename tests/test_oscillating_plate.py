@@ -133,3 +133,18 @@ def test_force_schedule_ramps_holds_and_releases_the_load():
     p = (sim.scene.m[:, None] * sim.state.v).sum(axis=0)
     assert abs(p[0] - want) < 1e-12 and abs(p[1]) < 1e-15
     assert want > 0 and factor(sched, 4.8) == 0.0
+
+
+def test_run_takes_a_spec_file_without_a_case_name(tmp_path):
+    """`sphbench run --spec FILE` runs the file; with neither a name nor --spec, one error line."""
+    from typer.testing import CliRunner
+
+    from sphbench.cli import app
+
+    spec = tmp_path / "plate.toml"
+    spec.write_text((sweep_paths()["oscillating_plate"].parent.parent / "oscillating_plate.toml").read_text())
+    r = CliRunner().invoke(app, ["run", "--spec", str(spec), "--set", "spacing=0.5", "--set", "time.t_end=1.0",
+                                 "--quiet", "--threads", "1"])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(app, ["run"])
+    assert r.exit_code != 0 and "give a case name" in r.output

@@ -23,9 +23,10 @@ A placeholder in the template is ``{{ [FUNC] NAME:PATH [FMT] [sep=SEP] }}``:
 
 Tokens are split as a shell does (``shlex``), so a bracket key with spaces or ``sep``
 with spaces goes in quotes: ``sep=" / "``. A null (a non-finite number in the report)
-prints ``n/a``; booleans print ``yes`` / ``no``. A report with no snapshot, or a path that
-its JSON does not hold, prints ``(not measured)`` and is listed by :func:`render`, so a
-page rendered before every report exists is complete apart from those marks.
+prints ``n/a``; booleans print ``yes`` / ``no``. A report with no snapshot, a path that
+its JSON does not hold, a filter that selects nothing or a path that ends at a table
+prints ``(not measured)`` and is listed, with the reason, by :func:`render`, so a page
+rendered before every report exists is complete apart from those marks.
 """
 from __future__ import annotations
 

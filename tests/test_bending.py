@@ -129,3 +129,31 @@ def test_spec_refuses_the_quadratic_fit_outside_the_total_form_and_with_hourglas
         block_case(4, 4, physics={"quadratic": {}})
     with pytest.raises(SpecError, match="physics.hourglass: not used with physics.quadratic"):
         block_case(4, 4, physics={"formulation": "total", "quadratic": {}, "hourglass": {}})
+
+
+@pytest.mark.slow  # compiles the 3D step (9 monomials): minutes on a loaded machine
+def test_deformation_gradient_exact_for_quadratic_motion_in_3d():
+    """A 4 x 4 x 3 block (every particle near a surface): F = I + grad u for a quadratic u."""
+    from sphbench.catalogue import validate
+
+    case = validate({"name": "cube", "dimension": 3, "spacing": 1.0,
+                     "bodies": [{"name": "b", "geometry": {"shape": {"kind": "rectangle", "origin": [0, 0, 0],
+                                                                     "size": [4.0, 4.0, 3.0]}}}],
+                     "physics": dict(QUAD), "time": {"steps": 1, "dt": 1e-9}, "output": {"frames": 1}}, "test")
+    c = np.array([[0.01, 0.002, -0.003], [0.004, -0.002, 0.001], [0.0, 0.003, 0.002]])
+
+    def u(X):  # u_a = c_ab X_b X_{b+1} + 0.001 X_a^2
+        return np.stack([(c[a] * X * np.roll(X, -1, axis=1)).sum(axis=1) + 0.001 * X[:, a] ** 2
+                         for a in range(3)], axis=1)
+
+    def grad(X):
+        g = np.zeros((len(X), 3, 3))
+        for a in range(3):
+            for b in range(3):
+                # d/dX_b of sum_k c_ak X_k X_{k+1}
+                g[:, a, b] = c[a, b] * X[:, (b + 1) % 3] + c[a, (b - 1) % 3] * X[:, (b - 1) % 3]
+            g[:, a, a] += 0.002 * X[:, a]
+        return g
+
+    sim = _step(case, u)
+    np.testing.assert_allclose(sim.state.extra["Fq"], np.eye(3) + grad(sim.scene.x), atol=2e-8)

@@ -200,7 +200,7 @@ def format_validation(err: ValidationError, source: str, data: dict) -> str:
                 else:
                     loc.append(str(part))
                     node = None
-            elif part.endswith("]"):
+            elif part.endswith("]") and not (isinstance(node, dict) and part in node):
                 continue  # a union branch (list[...], literal[...], function-after[...])
             elif isinstance(node, dict) and part in _TAGS and part == node.get(
                     "kind", "velocity" if parts[0] == "conditions" and i == 2 else None):

@@ -56,6 +56,8 @@ def paths(d, prefix=()):
 
 def at(d, path):
     for p in path:
+        if not isinstance(d, (dict, list)):
+            raise TypeError("not a table or list")
         d = d[p]
     return d
 
@@ -90,6 +92,8 @@ def mutated(draw):
             parent = at(spec, path[:-1]) if path else spec
             node = at(spec, path)
         except (KeyError, IndexError, TypeError):
+            continue
+        if not isinstance(parent, (dict, list)):  # an earlier mutation put a scalar there
             continue
         if action == "replace":
             parent[path[-1]] = draw(values)

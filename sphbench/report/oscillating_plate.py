@@ -119,7 +119,8 @@ def analyse(ds) -> dict:
     tip = np.flatnonzero(x0[:, 0] > x0[:, 0].max() - 1e-9)
     y = ds.position.values[:, tip, 1].mean(axis=1) - x0[tip, 1].mean()
     t = ds.time.values
-    tc = crossings(t, y)
+    # an energy run keeps 2 frames a period: too few to read a period from
+    tc = crossings(t, y) if st.role == "period" else np.zeros(0)
     period = 2.0 * float(np.mean(np.diff(tc))) if len(tc) > 1 else float("nan")
     E = ds.kinetic_energy.values + ds.strain_energy.values
     ts = ds.time_of_step.values

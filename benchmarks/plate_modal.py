@@ -8,7 +8,9 @@ form, the residual energy's alpha sum_a beta_a R_a^T W_a R_a. The generalised ei
 K phi = omega^2 M phi on the free particles gives the period of the mode nearest the
 first cantilever mode; the engine's runs reproduce it (N = 6: 1.0302 both). ``--fem``
 gives the plane-strain continuum's period (scikit-fem, 8-node quadrilaterals), the
-reference the discretisation converges to.
+reference the discretisation converges to. The unstabilised total form has zero-energy
+modes that overlap the cantilever mode at 10 and more across (the pick then lands on one:
+2.42 at 10); its runs give its period there (1.085 at 10).
 
     python benchmarks/plate_modal.py --scheme quadratic --n 4 6 10 20
     python benchmarks/plate_modal.py --scheme quadratic --n 6 10 --alpha 0.5 1 2

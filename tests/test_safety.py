@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -128,14 +129,10 @@ frames = 100000
                              "--threads", "1", "--allow-large"], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
-        for _ in range(600):  # until the first checkpoint-free step has run: the run folder exists
+        for _ in range(6000):  # until the run has started: its results folder exists
             if list(out.glob("long/*")) or proc.poll() is not None:
                 break
-            import time
-
             time.sleep(0.1)
-        import time
-
         time.sleep(3.0)
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=120)

@@ -322,6 +322,14 @@ def contact_step(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, nrm, n
 # particle with one face found keeps its own normal (the steps of a lattice sphere).
 # Between rebuilds the normals turn with the particle's own normal (the rotation that
 # takes its own normal at the rebuild to its own normal now).
+# Hysteresis of the flags: in 3D, 30 lattice points lie exactly on the support sphere
+# r = 2h = 3 dx (h = 1.5 dx), 17 of them on a face particle's side, so a compression of
+# the lattice below 1% adds up to 17 to a face particle's count (58 -> 75 of 92, 82%)
+# and would make it interior, without its normal, while it is pressed (measured on
+# hertz_sphere: the block's top particle under the sphere's apex lost its zone at
+# t = 66 and the load fell to zero). A flag is kept until the count passes these.
+SURFACE_KEEP = 0.85  # a face particle with the whole shell counts 75 (82%); the layer under a face 79 (86%)
+CORNER_KEEP = 0.60  # an edge particle with its shell points counts at most 46 (50%)
 OPEN_TOL = 0.25  # spacings: a candidate normal with a same-body neighbour further outside is not a face's
 FACE_FLAT = 0.1  # spacings: neighbours this close to a candidate's plane count as its face's
 FACE_MIN = 2  # a face has at least this many neighbours on its plane (an edge line has them too)
@@ -330,11 +338,16 @@ NORMALS3 = 3  # an edge has two faces, a corner three
 
 @njit(parallel=True, cache=True)
 def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
-    """flag[i] = 0 interior, 1 surface, 2 edge or corner, by same-body neighbour count."""
+    """flag[i] = 0 interior, 1 surface, 2 edge or corner, by same-body neighbour count,
+    with hysteresis (the flag before is in flag): a surface particle stays one up to
+    SURFACE_KEEP of the full count, an edge or corner up to CORNER_KEEP."""
     n = x.shape[0]
     surf = SURFACE_FRACTION * full
     corner = CORNER_FRACTION * full
+    surf_keep = SURFACE_KEEP * full
+    corner_keep = CORNER_KEEP * full
     for i in prange(n):
+        old = flag[i]
         c = 0
         for k in range(nstart[i], nstart[i + 1]):
             j = nidx[k]
@@ -345,9 +358,9 @@ def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
             dz = x[i, 2] - x[j, 2]
             if dx * dx + dy * dy + dz * dz < supp2:
                 c += 1
-        if c <= corner:
+        if c <= corner or old == 2 and c <= corner_keep:
             flag[i] = 2
-        elif c <= surf:
+        elif c <= surf or old >= 1 and c <= surf_keep:
             flag[i] = 1
         else:
             flag[i] = 0

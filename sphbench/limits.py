@@ -1,4 +1,4 @@
-"""The limits behind the stability verdicts, shared by the stability suite and the reports that flag the same trouble."""
+"""The limits behind the stability verdicts, shared by the stability suite and the reports."""
 from __future__ import annotations
 
 ENERGY_GROWTH = 0.25  # (E - E0) / E0 above which energy has been made from nothing

@@ -1,4 +1,4 @@
-"""Run resolved cases: a stored run that counts is reused (runs.reusable), else the case runs and is stored."""
+"""Run resolved cases: reuse a stored run that counts (runs.reusable), else run and store."""
 from __future__ import annotations
 
 import os

@@ -294,3 +294,20 @@ def test_malformed_array_is_refused_in_one_line(arr, field):
         _case3([b])
     msg = str(e.value)
     assert "\n" not in msg and field in msg and "array" in msg
+
+
+def test_flags_keep_under_a_small_compression():
+    # compressed by 1%, the lattice points on the support sphere (r = 3 dx) come inside
+    # 2h: a face particle counts up to 75 of 92 (82%, above the 75% rule), and keeps
+    # its flag by the hysteresis; computed afresh it would be interior
+    p = _cube(8) * 0.99
+    body = np.zeros(len(p), np.int64)
+    s, i = neighbours.build(p, body, np.ones((1, 1), bool), 2 * H)
+    k = {tuple(np.round(q / 0.99, 6)): n for n, q in enumerate(p)}
+    face = k[(3.5, 4.5, 7.5)]
+    fresh = np.zeros(len(p), np.int64)
+    C.surface_flags3(p, body, s, i, 4 * H * H, float(C.full_count(3, H)), fresh)
+    assert fresh[face] == 0
+    kept, *_ = _normals(_cube(8))
+    C.surface_flags3(p, body, s, i, 4 * H * H, float(C.full_count(3, H)), kept)
+    assert kept[face] == 1 and kept[k[(0.5, 0.5, 3.5)]] == 2 and kept[k[(3.5, 3.5, 3.5)]] == 0

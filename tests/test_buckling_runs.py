@@ -45,13 +45,14 @@ def test_small_struts_buckle(small_struts):
 
 
 def test_report_end_to_end(small_struts, tmp_path, monkeypatch):
-    from sphbench import runs
+    from sphbench.report import buckling
+    from sphbench.runs import case_of
 
     for end, ds in small_struts.items():
         store.write(ds, store.run_dir("buckling", f"test-{end}") / "run.nc")
     # the report reads the runs of the specs it is given: here the two small struts'
-    monkeypatch.setattr(runs, "specified_cases", lambda name, sweeps=True: [runs.case_of(ds) for ds in
-                                                                              small_struts.values()])
+    monkeypatch.setattr(buckling, "specified_cases", lambda name, sweeps=True: [case_of(ds) for ds in
+                                                                                 small_struts.values()])
     pdf, js = report_case("buckling", tmp_path / "reports")
     out = json.loads(js.read_text())
     for key in ("t_eff_ratio", "fit_r2", "critical_load_error_fitted", "critical_load_error_raw",

@@ -235,7 +235,7 @@ class Simulation:
         return out
 
     def _why_unstable(self) -> str:
-        """Which check stopped the run, and where (issue 4): the first non-finite field,
+        """Which check stopped the run, and where: the first non-finite field,
         or the fastest particle against the speed limit of :meth:`advance`."""
         st, sc = self.state, self.scene
         for name, arr in (("position", st.x), ("velocity", st.v), ("density", st.rho), ("stress", st.S)):

@@ -384,7 +384,7 @@ class VelocityCondition(Strict):
     def _free_out(self, v):
         return ["free" if e is None else e for e in v]  # round-trips through TOML
 
-    # issue 5: time-dependent prescribed velocity (physics/schedule.py)
+    # time-dependent prescribed velocity (physics/schedule.py)
     schedule: Optional[list[tuple[float, float]]] = Field(
         None, description="[[t, factor], ...]: velocity times a piecewise-linear factor of time "
                           "(repeat a time for a jump; held before the first and after the last point)")

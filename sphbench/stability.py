@@ -1,4 +1,4 @@
-"""The stability suite (issue 4): deliberately hard cases, each run (or an existing
+"""The stability suite: deliberately hard cases, each run (or an existing
 complete run of the same spec reused) and judged from measured quantities only.
 
 A verdict never looks at a case's name: :func:`assess` reads a stored run (its
@@ -189,11 +189,11 @@ def _light_ball(art: bool) -> Case:
 
 def _friction_case() -> Case:
     """A.7's ball sliding on a fixed surface at mu 1.2 (the top of the Appendix's range),
-    in the friction case's `long_slide` variant (issue 3), whose sliding phase spans
+    in the friction case's `long_slide` variant, whose sliding phase spans
     many steps (the Appendix's own values stop the slide within a fraction of a step)."""
     try:
         return resolve("friction", "long_slide", {"interactions": {"0": {"mu": 1.2}}})
-    except Exception as e:  # noqa: BLE001 - the case belongs to issue 3 and may not exist yet
+    except Exception as e:  # noqa: BLE001 - a catalogue of one's own may lack the friction case
         raise LookupError(f"needs the friction case of issue 3 ({e})") from None
 
 

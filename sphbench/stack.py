@@ -15,7 +15,7 @@ gr = (dW/dr)/r and W's shape value fw per entry in pw[0, k] and pw[1, k] and pas
 reuses them (positions do not change between the passes), so each pair's kernel is
 evaluated once per step. A term's parameters P_<name> are bound to its own slots of prm.
 
-How the pair loops are made fast (issue 7), and what a term's pair code must keep:
+How the pair loops are made fast, and what a term's pair code must keep:
     * no branch in a loop body. An entry beyond the support (the Verlet skin) gets
       gr = fw = 0 and so adds exactly nothing; a term writes a condition as a select
       (``a if c else b``) or min/max (viscosity: ``min(vr, 0.0)``), never as an

@@ -7,7 +7,7 @@ frequency w gets the damping ratio c / (2 w)) and leaves every static
 equilibrium unchanged, so a slowly loaded structure settles onto its static
 path instead of oscillating about it. Not in the thesis; used where a report
 compares with a static solution far from the start (the large-deflection
-strut of issue 6). Off unless ``physics.damping`` is given.
+strut of A.14, report/buckling.py). Off unless ``physics.damping`` is given.
 """
 from .base import Term
 

@@ -1,6 +1,6 @@
 """Total Lagrangian form (optional, ``physics.formulation = "total"``): the kernel
 is taken in the reference configuration, once, so particles never change
-neighbours and the tensile instability of the updated form (issue 7: the plate
+neighbours and the tensile instability of the updated form (the plate
 at R = 80 dx, the 40 dx plate in tension past t = 500) has nothing to act on.
 Not in the thesis's schemes; it cites the total Lagrangian form as the remedy.
 

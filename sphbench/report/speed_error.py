@@ -1,4 +1,4 @@
-"""Speed against error (issue 7): the plate-hole resolution sweep.
+"""Speed against error: the plate-hole resolution sweep.
 
 Reads the runs of the points of ``sphbench sweep plate_hole_resolution`` (each
 matched by its spec, as the catalogue gives it now), measures every point with the plate-hole

@@ -187,6 +187,7 @@ def format_validation(err: ValidationError, source: str, data: dict) -> str:
     for e in err.errors():
         loc = []
         node = data
+        tagged = None
         parts = e["loc"]
         for i, part in enumerate(parts):
             last = i == len(parts) - 1
@@ -202,9 +203,12 @@ def format_validation(err: ValidationError, source: str, data: dict) -> str:
                     node = None
             elif part.endswith("]") and not (isinstance(node, dict) and part in node):
                 continue  # a union branch (list[...], literal[...], function-after[...])
-            elif isinstance(node, dict) and part in _TAGS and part == node.get(
-                    "kind", "velocity" if parts[0] == "conditions" and i == 2 else None):
-                continue  # the branch of a tagged union: the entry's kind (a condition's defaults to velocity)
+            elif (isinstance(node, dict) and node is not tagged and part in _TAGS
+                  and part == node.get("kind", "velocity" if parts[0] == "conditions" and i == 2 else None)):
+                # the branch of a tagged union: the entry's kind (a condition's defaults to velocity),
+                # once per entry; a field of the same name after it (a force condition's `force`) is kept
+                tagged = node
+                continue
             elif node is not None and not isinstance(node, (dict, list)):
                 continue  # a scalar's union branch (float, literal)
             else:

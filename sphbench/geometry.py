@@ -81,8 +81,10 @@ def bounding_box(shape) -> tuple[np.ndarray, np.ndarray]:
 
 def select(spacing: float, sel, pts: np.ndarray) -> np.ndarray:
     """Boolean mask of the points (of one body, spaced ``spacing``) picked by a
-    selection (spec.Selection): a box, or the ``count`` rows nearest one side."""
+    selection (spec.Selection): every point, a box, or the ``count`` rows nearest one side."""
     d = pts.shape[1]
+    if sel.kind == "all":
+        return np.ones(len(pts), dtype=bool)
     if sel.kind == "box":
         lo = np.asarray(sel.lo[:d], float)
         hi = np.asarray(sel.hi[:d], float)

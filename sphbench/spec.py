@@ -348,7 +348,11 @@ Body.model_rebuild()  # Body.array names BodyArray, defined after it
 
 
 class Selection(Strict):
-    kind: Literal["rows", "box"] = "rows"
+    """Which particles of a body a condition acts on: the ``count`` rows nearest one
+    side, the particles inside a box [lo, hi], or (``all``, the default of a condition
+    that names no selection) every particle of the body."""
+
+    kind: Literal["rows", "box", "all"] = "rows"
     side: Optional[Literal["top", "bottom", "left", "right", "front", "back"]] = None
     count: int = Field(1, ge=1)
     lo: Optional[Vector] = None
@@ -370,7 +374,7 @@ class VelocityCondition(Strict):
     kind: Literal["velocity"] = "velocity"
     name: Optional[str] = None
     body: str
-    select: Selection = Selection(kind="box", lo=[-1e300] * 3, hi=[1e300] * 3)
+    select: Selection = Selection(kind="all")
     velocity: list[Optional[float]]
 
     @field_validator("velocity", mode="before")
@@ -415,7 +419,7 @@ class ForceCondition(Strict):
     kind: Literal["force"]
     name: Optional[str] = None
     body: str
-    select: Selection = Selection(kind="box", lo=[-1e300] * 3, hi=[1e300] * 3)
+    select: Selection = Selection(kind="all")
     force: Vector
     ramp_time: Optional[float] = Field(None, gt=0, description="time over which the force grows from 0")
     schedule: Optional[list[tuple[float, float]]] = Field(

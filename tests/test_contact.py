@@ -241,9 +241,9 @@ def test_contact_spec_validation():
     three = _two_body([_rect("a", [0, 0, 0], [4, 4, 4]), _rect("b", [6, 0, 0], [4, 4, 4])],
                       [{"bodies": ["a", "b"], "mode": "contact"}], dimension=3)  # 3D contact: tests/test_contact3d.py
     assert three.interactions[0].mode == "contact"
-    with pytest.raises(SpecError, match="contact needs two different bodies"):
+    with pytest.raises(SpecError, match="needs two different bodies"):
         _two_body([_rect("a", [0, 0], [4, 4])], [{"bodies": ["a", "a"], "mode": "contact"}])
-    with pytest.raises(SpecError, match="stick_fraction: must be finite"):
+    with pytest.raises(SpecError, match="stick_fraction: .*finite"):
         _two_body([_rect("a", [0, 0], [4, 4]), _rect("b", [6, 0], [4, 4])],
                   [{"bodies": ["a", "b"], "mode": "contact", "stick_fraction": math.inf}])
     with pytest.raises(SpecError, match="mu"):

@@ -87,9 +87,13 @@ AUTO_SKIN = {"start": 0.15, "grow": 1.5, "max": 1.0, "min_steps": 12}
 # a fixed dt far too large, or a particle accelerated beyond any physical speed, gets there.
 MAX_STEP_MOVE = 0.5
 # A particle whose count of neighbours (within 2h) in other bodies it interacts with has grown
-# since t = 0 by more than this fraction of an interior particle's full count has passed into
-# another body: pressed flat against a face, a particle has at most about half a full count
-# of the other body's particles within 2h (13 of 24 in 2D at h = 1.5 dx, 0.3 dx from the face).
+# since t = 0 by more than this fraction of an interior particle's full count has gone into
+# another body: pressed flat against a face, a particle has about half a full count of the
+# other body's particles within 2h (13 of 24 in 2D at h = 1.5 dx, 0.3 dx from the face). A
+# penalty contact lets particles sink further than that and bounce back (the A.8 ball at
+# mu 0.6 reaches 22 of 24 and rebounds), so an overlap alone is reported as a warning; the run
+# ends unstable when the particle also approaches those neighbours faster than the sound
+# speed, which no elastic response can stop within the overlap (the body passes through).
 CROSSING_FRACTION = 0.75
 # the State arrays a checkpoint stores (its ``extra`` arrays too)
 _STATE_FIELDS = ("x", "v", "rho", "S", "P", "L", "drho", "xs", "sig", "sr2", "acc")
@@ -127,6 +131,7 @@ class Simulation:
                              or any(type(t).rebuild is not Term.rebuild for t in self.scene.stack.terms))
         self._col_dt, self._col_vmax = self.diag_cols.index("dt"), self.diag_cols.index("max_speed")
         self._cross = self._crossing_setup()  # the check that no particle passes into another body
+        self._overlap_warned = False
 
     # ------------------------------------------------------------ pieces
     def rebuild(self, adapt: bool = True):
@@ -417,11 +422,21 @@ class Simulation:
             other = np.bincount(sc.body[js], minlength=len(sc.body_names))
             other[sc.body[i]] = 0
             pos = ", ".join(f"{v:.4g}" for v in self.state.x[i])
-            raise _Unstable(self.step, f"bodies {sc.body_names[sc.body[i]]!r} and "
-                                       f"{sc.body_names[int(np.argmax(other))]!r} pass through each other: particle "
-                                       f"{i} of {sc.body_names[sc.body[i]]!r} at x = ({pos}) has "
-                                       f"{int(np.diff(start)[i])} neighbours within 2h in other bodies "
-                                       f"({int(count0[i])} at t = 0)")
+            # the particle's speed relative to the mean velocity of its other-body neighbours
+            closing = float(np.linalg.norm(self.state.v[i] - self.state.v[js].mean(axis=0)))
+            what = (f"particle {i} of {sc.body_names[sc.body[i]]!r} at x = ({pos}) has "
+                    f"{int(np.diff(start)[i])} neighbours within 2h in other bodies "
+                    f"({int(count0[i])} at t = 0)")
+            if closing > float(sc.cs[i]):
+                raise _Unstable(self.step, f"bodies {sc.body_names[sc.body[i]]!r} and "
+                                           f"{sc.body_names[int(np.argmax(other))]!r} pass through each other: "
+                                           f"{what}, moving through them at {closing:.3g} against the sound speed "
+                                           f"{float(sc.cs[i]):.3g}")
+            if not self._overlap_warned:
+                self._overlap_warned = True
+                print(f"warning: {self.case.name}{'/' + self.case.variant if self.case.variant else ''}: "
+                      f"bodies {sc.body_names[sc.body[i]]!r} and {sc.body_names[int(np.argmax(other))]!r} "
+                      f"overlap at step {self.step}: {what}", file=sys.stderr)
 
     def _crossing_setup(self):
         """(mask of body pairs that interact, other-body counts at t = 0, limit), or None

@@ -508,6 +508,7 @@ class GradyKippDamage(Strict):
     length_unit: float = Field(1.0, gt=0, description="one case length unit (a spacing) in the length unit of k")
     thickness: float = Field(1.0, gt=0, description="2D: out-of-plane thickness of the flaw volume, case length units")
     flaws_per_particle: Optional[float] = Field(None, gt=0, description="flaws drawn per particle (default ln N)")
+    max_rate: Optional[float] = Field(None, gt=0, description="largest dD/dt, per time unit; D then follows the present strain (default: no limit)")
     growth_speed: float = Field(0.4, gt=0, description="crack-growth speed over the longitudinal sound speed")
     growth_radius: Optional[float] = Field(None, gt=0, description="R_s of dD^(1/3)/dt = c_g / R_s (default h)")
     seed: int = Field(0, description="seed of the flaw distribution")
@@ -529,6 +530,7 @@ class Hourglass(Strict):
     alpha: float = Field(10.0, gt=0, description="strength of the pair penalty on F X_ab - x_ab, in units of E")
 
 
+    max_rate: Optional[float] = Field(None, gt=0, description="largest dD/dt, per time unit (default: no limit beyond the crack growth)")
 class Quadratic(Strict):
     """The total form's quadratic-fit gradient and residual stabilisation
     (physics/quadratic_total.py, docs/BENDING.md)."""

@@ -140,3 +140,90 @@ def test_damage_absent_when_off_and_frames_store_it():
     res = sim.run(None)
     assert "damage" in res.dataset and res.dataset["damage"].dims == ("time", "particle")
     assert "kappa" in res.dataset
+
+
+def _limited(max_rate, **kw):
+    dm = {"kind": "linear_softening", "kappa0": K0, "kappa_c": KC, "max_rate": max_rate}
+    return Simulation(_case(dm, **kw))
+
+
+def test_rate_limit_linear_softening_by_hand():
+    """max_rate 0.1, dt 0.1: D rises by 0.01 a step towards the law at the present
+    strain and stops rising when the strain falls; never decreases."""
+    sim = _limited(0.1)
+    D = sim.state.extra["damage"]
+    for n in range(1, 4):
+        sig, und = _set_strain(sim, np.diag([0.004, 0.0]), dt=0.1)
+        assert D[0] == pytest.approx(0.01 * n, rel=1e-9)
+    np.testing.assert_allclose(sig, und * (1 - 0.03), rtol=1e-9)
+    # strain below kappa0: the law gives 0, D keeps 0.03 (kappa keeps the history)
+    _set_strain(sim, np.diag([0.0005, 0.0]), dt=0.1)
+    assert D[0] == pytest.approx(0.03, rel=1e-9)
+    assert sim.state.extra["kappa"][0] == pytest.approx(0.004, rel=1e-9)
+    # a one-step spike to 2 kappa_c adds 0.01, where the law alone gives full damage
+    _set_strain(sim, np.diag([0.02, 0.0]), dt=0.1)
+    assert D[0] == pytest.approx(0.04, rel=1e-9)
+    # held long enough, D reaches the law's value at that strain and stays there
+    for _ in range(120):
+        _set_strain(sim, np.diag([0.004, 0.0]), dt=0.1)
+    assert D[0] == pytest.approx(5.0 / 6.0, rel=1e-9)
+    # a large limit is the unlimited law
+    fast = _limited(1e9)
+    _set_strain(fast, np.diag([0.004, 0.0]), dt=0.1)
+    assert fast.state.extra["damage"][0] == pytest.approx(5.0 / 6.0, rel=1e-9)
+
+
+def test_rate_limit_grady_kipp_by_hand():
+    dm = {"kind": "grady_kipp", "m": 8.5, "k": 1.4e19, "seed": 1, "max_rate": 0.002}
+    sim = Simulation(_case(dm, size=(6, 6)))
+    st = sim.state
+    fe, fn = st.extra["flaw_eps"], st.extra["flaw_n"]
+    i = int(np.argmax(fn))
+    e = 0.5 * (fe[i, 0] + fe[i, 1])
+    rate = st.extra["gk_rate"][i]
+    dt = 0.1
+    # first step: the crack growth's (dt c_g / R_s)^3 = (0.1 * 0.4 * 1.16 / 1.5)^3 = 2.9e-5,
+    # below the limit's dt * max_rate = 2e-4
+    _set_strain(sim, np.diag([e, 0.0]), dt)
+    assert st.extra["damage"][i] == pytest.approx((dt * rate) ** 3, rel=1e-9)
+    assert (dt * rate) ** 3 < dt * 0.002
+    for _ in range(30):
+        before = st.extra["damage"][i]
+        _set_strain(sim, np.diag([e, 0.0]), dt)
+        assert st.extra["damage"][i] - before <= dt * 0.002 * (1 + 1e-12)
+    # after 31 steps the growth alone gives min((31 dt c_g / R_s)^3, 1 / n_tot) = min(0.88,
+    # 1 / n_tot); the limit holds D to 2e-4 a step once the cube's steps exceed it
+    assert min((31 * dt * rate) ** 3, 1.0 / fn[i]) > 0.1
+    assert 0.0 < st.extra["damage"][i] <= 31 * dt * 0.002 * (1 + 1e-12)
+
+
+def test_damage_keeps_the_momentum_correction():
+    """With gradient_correction = "momentum" the pass-2 stress is (sigma / rho^2) B;
+    a damaged particle's softened stress carries B too."""
+    dm = {"kind": "linear_softening", "kappa0": K0, "kappa_c": KC}
+    c = validate({"name": "t", "bodies": [{"name": "b", "geometry": {"shape": {"kind": "rectangle", "origin": [0, 0], "size": [3, 2]}}}],
+                  "physics": {"damage": dm, "gradient_correction": "momentum"}, "time": {"steps": 1}}, "test")
+    sim = Simulation(c)
+    B = np.array([[1.2, 0.1], [-0.05, 0.9]])
+    sim.state.extra["Bc"][:] = B
+    rho = 1.0 - 0.004  # _set_strain: rho = rho0 (1 - tr eps), rho0 = 1
+    for e, D in ((0.0005, 0.0), (0.004, 5.0 / 6.0)):
+        sig, und = _set_strain(sim, np.diag([e, 0.0]))
+        assert sim.state.extra["damage"][0] == pytest.approx(D, rel=1e-9, abs=1e-15)
+        np.testing.assert_allclose(sig, und * (1 - D), rtol=1e-9, atol=1e-15)
+        rho = sim.state.rho[0]
+        np.testing.assert_allclose(sim.state.sr2[0], sig @ B / rho**2, rtol=1e-12, atol=1e-18)
+    # by hand at D = 5/6: sigma_xx = (K + 4G/3) eps / 6 with eps_xx = 0.004, B_00 = 1.2
+    G, K = sim.scene.G[0], sim.scene.K[0]
+    sxx = (K + 4 * G / 3) * 0.004 / 6
+    assert sim.state.sr2[0][0, 0] == pytest.approx((sxx * 1.2 + sig[0, 1] * -0.05) / rho**2, rel=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["linear_softening", "grady_kipp"])
+def test_max_rate_validated(kind):
+    from sphbench.catalogue import SpecError
+
+    dm = {"kind": kind, "max_rate": -0.01}
+    dm.update({"kappa0": K0, "kappa_c": KC} if kind == "linear_softening" else {"m": 8.5, "k": 1.4e19})
+    with pytest.raises(SpecError, match=r"^test: physics\.damage\.max_rate: Input should be greater than 0$"):
+        _case(dm)

@@ -36,6 +36,21 @@ of a particle's n_tot flaws have thresholds below its current eps_max,
 with c_g = growth_speed x (longitudinal sound speed) and R_s = growth_radius
 (default h). D never decreases.
 
+Damage-rate limit (``max_rate``, optional for both models; thesis 5.3.2 suggests a
+damage evolution rate so that short strain fluctuations, such as the waves SPH
+carries, cause less damage): dD/dt <= max_rate. With it, linear softening drives D
+towards the law at the present strain, not at its history kappa,
+
+    D <- max(D, min(D(eps_max), D + dt max_rate))
+
+so a strain above kappa0 held for a time t adds at most max_rate t, and a strain
+that has fallen adds nothing (a very large max_rate gives back the law of kappa);
+Grady-Kipp caps each step's D at D + dt max_rate after the crack growth.
+
+With ``gradient_correction = "momentum"`` the pair stress sr2 is (sigma / rho^2) B;
+that term multiplies by B before this one runs, so a damaged particle's sr2 is
+rebuilt here with B.
+
 Per-particle arrays (pre-filled by :meth:`scene_arrays`): damage, kappa and,
 for linear softening, kappa0 and kappa_c (+inf on bodies that do not damage); for
 Grady-Kipp flaw_eps (N x max flaws, sorted, +inf padded), flaw_n and gk_rate
@@ -77,11 +92,32 @@ dm_em[2, 0] = n02 * dm_ig; dm_em[2, 1] = n12 * dm_ig; dm_em[2, 2] = n22 * dm_ig 
 dm_e = np.linalg.eigvalsh(dm_em)[2]"""
 
 
-def apply_src(d: int) -> str:
+def _sr2_src(d: int, corrected: bool, indent: str = "    ") -> str:
+    """Write sr2[i] from the softened locals s{a}{b}: sigma / rho^2, or with the
+    momentum-form gradient correction (sigma / rho^2) B_i, the pair stress that
+    physics/gradient_correction.py builds (its update_sigma runs before this term's,
+    so the term rebuilds the product here)."""
+    s = lambda a, b: f"s{min(a, b)}{max(a, b)}"  # noqa: E731
+    if not corrected:
+        return "\n".join(f"{indent}sr2[i, {a}, {b}] = {s(a, b)} * irho2" for a in range(d) for b in range(d))
+    return "\n".join(f"{indent}sr2[i, {a}, {b}] = (" + " + ".join(f"{s(a, k)} * Bc[i, {k}, {b}]" for k in range(d))
+                     + ") * irho2" for a in range(d) for b in range(d))
+
+
+def apply_src(d: int, corrected: bool = False) -> str:
     """Scale the tensile principal parts of the local total stress s{a}{b} by
-    1 - dm_d and write sig / sr2 (and the locals, for the terms after this one)."""
+    1 - dm_d and write sig / sr2 (and the locals, for the terms after this one);
+    ``corrected``: sr2 carries the momentum-form correction B (see _sr2_src)."""
     if d == 2:
-        return """if dm_d > 0.0:
+        if corrected:
+            return _APPLY_2D.split("    sr2[i, 0, 0]")[0] + _sr2_src(2, True)
+        return _APPLY_2D
+    back = "\n".join(f"    s{a}{b} = dm_sm[{a}, {b}]" for a in range(3) for b in range(3) if a <= b)
+    store = "\n".join(f"    sig[i, {a}, {b}] = s{min(a, b)}{max(a, b)}" for a in range(3) for b in range(3))
+    return _APPLY_3D.format(back=back, store=store + "\n" + _sr2_src(3, corrected))
+
+
+_APPLY_2D = """if dm_d > 0.0:
     dm_th = 0.5 * math.atan2(2.0 * s01, s00 - s11)
     dm_c = math.cos(dm_th)
     dm_s = math.sin(dm_th)
@@ -102,10 +138,8 @@ def apply_src(d: int) -> str:
     sr2[i, 0, 1] = s01 * irho2
     sr2[i, 1, 0] = s01 * irho2
     sr2[i, 1, 1] = s11 * irho2"""
-    back = "\n".join(f"    s{a}{b} = dm_sm[{a}, {b}]" for a in range(3) for b in range(3) if a <= b)
-    store = "\n".join(f"    sig[i, {a}, {b}] = s{min(a, b)}{max(a, b)}\n    sr2[i, {a}, {b}] = s{min(a, b)}{max(a, b)} * irho2"
-                      for a in range(3) for b in range(3))
-    return f"""if dm_d > 0.0:
+
+_APPLY_3D = """if dm_d > 0.0:
     dm_sm = np.empty((3, 3))
     dm_sm[0, 0] = s00; dm_sm[0, 1] = s01; dm_sm[0, 2] = s02
     dm_sm[1, 0] = s01; dm_sm[1, 1] = s11; dm_sm[1, 2] = s12
@@ -129,9 +163,31 @@ class LinearSoftening(Term):
     kappa0: float = 0.0
     kappa_c: float = 1.0
     bodies: list | None = None
+    max_rate: float | None = None  # P_max_rate in values when set
+    corrected: bool = False  # sr2 carries the momentum-form gradient correction
 
     def update_sigma(self, ctx):
         d = ctx.dim
+        if self.max_rate is not None:
+            # D follows the law at the present strain, rising by at most dt * max_rate a
+            # step; kappa keeps the history maximum (stored, not read by the law)
+            return f"""{strain_src(d)}
+if dm_e > kappa[i]:
+    kappa[i] = dm_e
+dm_k = dm_e
+dm_k0 = kappa0[i]
+dm_kc = kappa_c[i]
+if dm_k >= dm_kc:
+    dm_d = 1.0
+elif dm_k >= dm_k0:
+    dm_d = dm_kc * (dm_k - dm_k0) / (dm_k * (dm_kc - dm_k0))
+else:
+    dm_d = 0.0
+dm_d = min(dm_d, damage[i] + dt * P_max_rate)
+if dm_d > damage[i]:
+    damage[i] = dm_d
+dm_d = damage[i]
+{apply_src(d, self.corrected)}"""
         return f"""{strain_src(d)}
 dm_k = kappa[i]
 if dm_e > dm_k:
@@ -148,7 +204,7 @@ else:
 if dm_d > damage[i]:
     damage[i] = dm_d
 dm_d = damage[i]
-{apply_src(d)}"""
+{apply_src(d, self.corrected)}"""
 
     def scene_arrays(self, scene) -> dict:
         n = scene.n
@@ -171,9 +227,14 @@ class GradyKipp(Term):
     growth_radius: float | None = None
     seed: int = 0
     bodies: list | None = None
+    max_rate: float | None = None  # P_max_rate in values when set
+    corrected: bool = False  # sr2 carries the momentum-form gradient correction
 
     def update_sigma(self, ctx):
         d = ctx.dim
+        store = "damage[i] = min(dm_rn * dm_rn * dm_rn, 1.0)"
+        if self.max_rate is not None:
+            store = "damage[i] = min(dm_rn * dm_rn * dm_rn, 1.0, damage[i] + dt * P_max_rate)"
         return f"""{strain_src(d)}
 if dm_e > kappa[i]:
     kappa[i] = dm_e
@@ -186,9 +247,9 @@ if dm_na > 0:
     dm_cap = (dm_na / dm_nf) ** (1.0 / 3.0)
     dm_rn = min(dm_r + dt * gk_rate[i], dm_cap)
     if dm_rn > dm_r:
-        damage[i] = min(dm_rn * dm_rn * dm_rn, 1.0)
+        {store}
 dm_d = damage[i]
-{apply_src(d)}"""
+{apply_src(d, self.corrected)}"""
 
     def scene_arrays(self, scene) -> dict:
         n = scene.n
@@ -261,10 +322,16 @@ def build(case):
     if dm is None:
         return None
     bodies = None if dm.bodies is None else list(dm.bodies)
+    values = {} if dm.max_rate is None else {"max_rate": dm.max_rate}
+    # the momentum-form correction multiplies sr2 by B before this term runs: the
+    # softened sr2 is rebuilt with B (apply_src)
+    corrected = case.physics.gradient_correction == "momentum"
     if dm.kind == "linear_softening":
-        return LinearSoftening("damage_linear", arrays=("damage", "kappa", "kappa0", "kappa_c"),
-                               stored=("damage", "kappa"), kappa0=dm.kappa0, kappa_c=dm.kappa_c, bodies=bodies)
-    return GradyKipp("damage_grady_kipp", arrays=("damage", "kappa", "flaw_eps", "flaw_n", "gk_rate"),
+        return LinearSoftening("damage_linear", values, arrays=("damage", "kappa", "kappa0", "kappa_c"),
+                               stored=("damage", "kappa"), kappa0=dm.kappa0, kappa_c=dm.kappa_c, bodies=bodies,
+                               max_rate=dm.max_rate, corrected=corrected)
+    return GradyKipp("damage_grady_kipp", values, arrays=("damage", "kappa", "flaw_eps", "flaw_n", "gk_rate"),
                      stored=("damage", "kappa"), m=dm.m, k=dm.k, length_unit=dm.length_unit,
                      thickness=dm.thickness, flaws_per_particle=dm.flaws_per_particle,
-                     growth_speed=dm.growth_speed, growth_radius=dm.growth_radius, seed=dm.seed, bodies=bodies)
+                     growth_speed=dm.growth_speed, growth_radius=dm.growth_radius, seed=dm.seed, bodies=bodies,
+                     max_rate=dm.max_rate, corrected=corrected)

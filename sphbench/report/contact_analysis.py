@@ -14,6 +14,8 @@ bounce (``analyse_bounce``)
     peak_force             largest force on the wall (force_<wall>_<axis>)
     momentum_drift         max |P(t) - P(0)| / |P(0)| of the total linear momentum
                            (only when no body is fixed or prescribed)
+    dt_fixed               the spec's fixed time step (time.dt), None where it steps
+                           adaptively
     tracked particle       the ball's leading particle on its centre line (the
                            highlighted particle of Figs 3.5 and 4.7)
 friction / rolling (``analyse_slide``)
@@ -142,6 +144,7 @@ def analyse_bounce(ds) -> dict:
         "peak_force": float(np.abs(f).max()) if fcol in ds else None,
         "momentum_drift": drift,
         "steps": int(ds.attrs["steps"]),
+        "dt_fixed": case.time.dt,
         "wall_seconds": float(ds.attrs["wall_seconds"]),
         "_t": t, "_lead_x": x[:, lead, ax] - x[0, lead, ax], "_lead_v": v[:, lead, ax], "_vc": vc[:, ax],
         "_gap": gaps, "_x": x, "_ball": ball, "_wall": wall, "_ts": ts, "_f": f,

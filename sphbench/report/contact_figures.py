@@ -51,14 +51,16 @@ def bounce_maps_page(res: dict):
 
 def penalty_stiffness_page(res: dict):
     """What the penalty stiffness does: restitution, minimum gap and contact time of the contact
-    variants against the fixed wall with the main variant's XSPH (None with fewer than two)."""
+    variants against the fixed wall with the main variant's XSPH and adaptive time step (None
+    with fewer than two)."""
     import matplotlib.pyplot as plt
 
     from ..spec import Interaction
 
     xs = res["penalty"]["xsph"] if "penalty" in res else None
     pen = {v: r for v, r in res.items()
-           if r["mode"] == "contact" and r["momentum_drift"] is None and (xs is None or r["xsph"] == xs)}
+           if r["mode"] == "contact" and r["momentum_drift"] is None and (xs is None or r["xsph"] == xs)
+           and r.get("dt_fixed") is None}
     if len(pen) <= 1:
         return None
     vs = sorted(pen, key=lambda v: pen[v]["stiffness"])

@@ -16,9 +16,12 @@ from . import contact_figures as pages_of
 from . import register
 from .common import pdf_pages, save_page, write_json
 from .contact_analysis import analyse_bounce, analyse_slide, differences, label
-from .contact_summary import (bounce_summary, friction_series, friction_summary, sliding_series,
-                              sliding_summary)
-from .inputs import specified_runs
+from .contact_summary import (bounce_summary, friction_series, friction_summary, no_interaction_runs,
+                              sliding_series, sliding_summary, xsph_eps_summary)
+from .inputs import specified_runs, sweep_runs
+
+# the sweep of XSPH eps a bounce report reads beside its variants
+XSPH_SWEEPS = {"wall_bounce": "xsph_eps"}
 
 
 def _runs(name):
@@ -39,8 +42,11 @@ def _variants(name):
 
 
 def report_bounce(name: str, out_dir):
-    """wall_bounce (A.2) and penalty_bounce (A.6): every catalogue variant."""
+    """wall_bounce (A.2) and penalty_bounce (A.6): every catalogue variant, and the
+    points of the case's XSPH eps sweep that have runs (XSPH_SWEEPS)."""
     res = {v: analyse_bounce(ds) for v, ds in _variants(name).items()}
+    sweep = XSPH_SWEEPS.get(name)
+    pts = sorted((analyse_bounce(ds) for _, ds in sweep_runs(sweep)), key=lambda r: r["xsph"]) if sweep else []
     pdf = out_dir / f"{name}.pdf"
     title = {"wall_bounce": "A.2 ball against a fixed wall, kernel interaction (Fig 3.5)",
              "penalty_bounce": "A.6 ball against a fixed wall: kernel against penalty contact (Fig 4.7)"}.get(name, name)
@@ -48,7 +54,13 @@ def report_bounce(name: str, out_dir):
         save_page(pages, pages_of.bounce_traces_page(res, title))
         save_page(pages, pages_of.bounce_maps_page(res))
         save_page(pages, pages_of.penalty_stiffness_page(res))
-    js = write_json(out_dir / f"{name}.json", bounce_summary(name, res))
+        save_page(pages, pages_of.xsph_eps_page(pts))
+        if pts:
+            save_page(pages, pages_of.bounce_maps_page({f"eps {r['xsph']:g}": r for r in pts}))
+    summary = bounce_summary(name, res)
+    if pts:
+        summary.update(xsph_eps_summary(pts))
+    js = write_json(out_dir / f"{name}.json", summary)
     return pdf, js
 
 
@@ -60,9 +72,10 @@ def report_friction(name: str, out_dir):
         runs[(r["variant"], r["mode"], r["mu"])] = r  # latest wins
     res = {label(r): r for r in runs.values()}
     short, long, kern = friction_series(name, res)
+    none = no_interaction_runs(res)
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
-        save_page(pages, pages_of.mean_velocity_page(name, short, long, kern))
+        save_page(pages, pages_of.mean_velocity_page(name, short, long, kern, none))
         if short:
             save_page(pages, pages_of.slide_traces_page(f"{name}, Appendix values: velocity and slip (thesis Fig 4.11)",
                                                         {label(r): r for r in short + kern}))
@@ -70,9 +83,10 @@ def report_friction(name: str, out_dir):
             save_page(pages, pages_of.slide_traces_page(f"{name}, resolved slide: sliding, then rolling",
                                                         {label(r): r for r in long}))
             save_page(pages, pages_of.coulomb_page(short, long))
-        save_page(pages, pages_of.snapshots_page({label(r): r for r in ((short + kern) or long)[:10]},
+        # Fig 4.10's order: kernel only, mu 0 .. 1.2, no surface interaction
+        save_page(pages, pages_of.snapshots_page({label(r): r for r in ((kern + short + none) or long)[:10]},
                                                  f"{name}: particle maps at the end (thesis Fig 4.10)"))
-    js = write_json(out_dir / f"{name}.json", friction_summary(short, long, kern, res))
+    js = write_json(out_dir / f"{name}.json", friction_summary(short, long, kern, res, none))
     return pdf, js
 
 
@@ -109,7 +123,8 @@ class Settings(BaseModel):
     g: float | None = None
 
 
-@register("wall_bounce", "rolling", settings=Settings)
+@register("wall_bounce", settings=Settings, sweeps=("xsph_eps",))
+@register("rolling", settings=Settings)
 @register("penalty_bounce", settings=Settings, sweeps=("penalty_bounce_resolution",))
 @register("friction", settings=Settings, sweeps=("friction",))
 @register("sliding_block", settings=Settings, sweeps=("sliding_block",))

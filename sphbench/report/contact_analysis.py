@@ -7,7 +7,16 @@ bounce (``analyse_bounce``)
     restitution            -(ball's centre-of-mass velocity along the impact axis,
                            averaged over the last 10% of the frames) / (initial one)
     min_gap                smallest distance between a ball and a wall particle
-                           over the frames
+                           over the frames (the closest approach)
+    penetration            spacing - min_gap: how far the closest ball-wall pair
+                           came inside one lattice spacing (negative: never that close)
+    disorder               particle disorder after the bounce: the RMS distance, in
+                           spacings, of the ball's particles from the best affine
+                           map (rigid motion + uniform strain) of their positions at
+                           t = 0, fitted by least squares frame by frame
+                           (:func:`non_affine_rms`) and averaged over the last 10% of
+                           the frames (those of the restitution); 0 for a lattice
+                           that only moved, rotated and strained uniformly
     particles_left_behind  ball particles within the kernel support 2h of the wall
                            at the last frame (after the rebound): stuck to it
     contact_time           time during which the wall feels a force
@@ -71,6 +80,16 @@ def _near(p, q, r):
     return cnt
 
 
+def non_affine_rms(x0: np.ndarray, x: np.ndarray) -> float:
+    """RMS distance of the points x (n x d) from the least-squares affine map
+    x ~ b + A x0 of their initial positions x0 (n x d): the part of the motion that no
+    translation, rotation or uniform strain describes."""
+    basis = np.column_stack([x0 - x0.mean(axis=0), np.ones(len(x0))])
+    coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
+    r = x - basis @ coef
+    return float(np.sqrt((r ** 2).sum(axis=1).mean()))
+
+
 def _fit_slope(t, v):
     if len(t) < 3:
         return None
@@ -106,6 +125,7 @@ def analyse_bounce(ds) -> dict:
     tail = max(1, len(t) // 10)
     v_out = float(vc[-tail:, ax].mean())
     gaps = np.array([_min_distance(x[k, ball], x[k, wall]) for k in range(len(t))])
+    disorder = np.array([non_affine_rms(x[0, ball], x[k, ball]) for k in range(len(t))]) / case.spacing
     reach = 2.0 * case.h
     left = _near(x[-1, ball], x[-1, wall], reach)
     # the ball's leading particle on its centre line
@@ -137,6 +157,8 @@ def analyse_bounce(ds) -> dict:
         "impact_speed": float(abs(v_in)),
         "restitution": float(-v_out / v_in) if v_in != 0 else None,
         "min_gap": float(gaps.min()),
+        "penetration": float(case.spacing - gaps.min()),
+        "disorder": float(disorder[-tail:].mean()),
         "final_gap": float(gaps[-1]),
         "separated": bool(gaps[-1] > reach),
         "particles_left_behind": int(left),
@@ -147,7 +169,7 @@ def analyse_bounce(ds) -> dict:
         "dt_fixed": case.time.dt,
         "wall_seconds": float(ds.attrs["wall_seconds"]),
         "_t": t, "_lead_x": x[:, lead, ax] - x[0, lead, ax], "_lead_v": v[:, lead, ax], "_vc": vc[:, ax],
-        "_gap": gaps, "_x": x, "_ball": ball, "_wall": wall, "_ts": ts, "_f": f,
+        "_gap": gaps, "_disorder": disorder, "_x": x, "_ball": ball, "_wall": wall, "_ts": ts, "_f": f,
     }
 
 

@@ -49,6 +49,39 @@ def bounce_maps_page(res: dict):
     return fig
 
 
+def xsph_eps_page(pts: list):
+    """The XSPH eps sweep (thesis 3.3.1): restitution, penetration and particle disorder
+    against eps, and the disorder of each run against time (None with no run)."""
+    import matplotlib.pyplot as plt
+
+    if not pts:
+        return None
+    eps = [r["xsph"] for r in pts]
+    fig, axs = plt.subplots(2, 2, figsize=(9, 7))
+    axs[0, 0].plot(eps, [r["restitution"] for r in pts], "o-")
+    axs[0, 0].set_ylabel("restitution")
+    axs[0, 1].plot(eps, [r["penetration"] for r in pts], "o-")
+    axs[0, 1].set_ylabel("penetration: spacing - closest approach")
+    axs[1, 0].plot(eps, [r["disorder"] for r in pts], "o-")
+    axs[1, 0].set_ylabel("disorder after the bounce\n(non-affine RMS / spacing)")
+    for a in (axs[0, 0], axs[0, 1], axs[1, 0]):
+        a.axvline(0.1, color="0.5", lw=0.8, ls=":", label="thesis: 0.1")
+        a.set_xlabel("XSPH eps")
+        a.set_xticks(eps)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    for r in pts:
+        axs[1, 1].plot(r["_t"], r["_disorder"], lw=0.9, label=f"eps {r['xsph']:g}")
+    axs[1, 1].set_xlabel("time")
+    axs[1, 1].set_ylabel("disorder (non-affine RMS / spacing)")
+    axs[1, 1].grid(alpha=0.3)
+    axs[1, 1].legend(fontsize=7)
+    fig.suptitle("A.2 ball against the fixed wall: XSPH eps against energy kept, penetration and disorder "
+                 "(sphbench sweep xsph_eps)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
 def penalty_stiffness_page(res: dict):
     """What the penalty stiffness does: restitution, minimum gap and contact time of the contact
     variants against the fixed wall with the main variant's XSPH and adaptive time step (None
@@ -91,8 +124,9 @@ def penalty_stiffness_page(res: dict):
 
 
 # ---------------------------------------------------------------- friction and rolling
-def mean_velocity_page(name: str, short: list, long: list, kern: list):
-    """The long-term mean velocity against mu (thesis Fig 4.12), both series and the kernel-only runs."""
+def mean_velocity_page(name: str, short: list, long: list, kern: list, none: list = ()):
+    """The long-term mean velocity against mu (thesis Fig 4.12), both series, the kernel-only
+    runs and the runs with no surface interaction."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.5, 5))
@@ -101,6 +135,9 @@ def mean_velocity_page(name: str, short: list, long: list, kern: list):
             ax.plot([r["mu"] for r in ser], [r["mean_velocity_normalised"] for r in ser], mk, label=lab)
     for r in kern:
         ax.plot([0.0], [r["mean_velocity_normalised"]], "kx", ms=9, label=f"kernel only ({r['variant']})")
+    for r in none:
+        ax.plot([0.0], [r["mean_velocity_normalised"]], "k+", ms=11,
+                label=f"no surface interaction ({r['variant']}): falls through")
     ref = (long or short or [None])[0]
     if ref is not None:
         ax.axhline(ref["rolling_onset_ratio_reference"], color="k", ls="--", lw=0.8,

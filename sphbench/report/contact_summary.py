@@ -20,8 +20,20 @@ def bounce_summary(name: str, res: dict) -> dict:
     return out
 
 
+def xsph_eps_summary(pts: list) -> dict:
+    """The XSPH eps sweep of wall_bounce (runs analysed by analyse_bounce, in order of
+    eps): restitution, closest approach, penetration and particle disorder against eps."""
+    return {"xsph_eps": [r["xsph"] for r in pts],
+            "restitution_vs_eps": [r["restitution"] for r in pts],
+            "min_gap_vs_eps": [r["min_gap"] for r in pts],
+            "penetration_vs_eps": [r["penetration"] for r in pts],
+            "disorder_vs_eps": [r["disorder"] for r in pts],
+            "particles_left_behind_vs_eps": [r["particles_left_behind"] for r in pts]}
+
+
 def friction_series(name: str, res: dict) -> tuple[list, list, list]:
-    """(Appendix-value contact runs, resolved-slide contact runs, kernel-only runs), each by mu."""
+    """(Appendix-value contact runs, resolved-slide contact runs, kernel-only runs), each by mu
+    (the runs with no surface interaction: no_interaction_runs)."""
     def series(pred):
         return sorted((r for r in res.values() if pred(r)), key=lambda r: r["mu"])
 
@@ -31,12 +43,24 @@ def friction_series(name: str, res: dict) -> tuple[list, list, list]:
     else:
         short = series(lambda r: r["mode"] == "contact" and r["variant"] != "long_slide")
         long = series(lambda r: r["mode"] == "contact" and r["variant"] == "long_slide")
-    kern = [r for r in res.values() if r["mode"] != "contact"]
+    kern = [r for r in res.values() if r["mode"] == "kernel"]
     return short, long, kern
 
 
-def friction_summary(short: list, long: list, kern: list, res: dict) -> dict:
-    """friction / rolling JSON: lists over mu of both series, the kernel-only runs, every run."""
+def no_interaction_runs(res: dict) -> list:
+    """The runs whose slider and surface do not interact at all (mode none)."""
+    return [r for r in res.values() if r["mode"] == "none"]
+
+
+def below_surface(r: dict) -> bool:
+    """At the last frame, the slider's highest particle lies below the surface's lowest."""
+    x = r["_x"][-1]
+    return bool(x[r["_s"], 1].max() < x[~r["_s"], 1].min())
+
+
+def friction_summary(short: list, long: list, kern: list, res: dict, none: list = ()) -> dict:
+    """friction / rolling JSON: lists over mu of both series, the kernel-only runs, the runs
+    with no surface interaction (when there are any), every run."""
     def lists(ser):
         return {"mu": [r["mu"] for r in ser],
                 "mean_velocity_normalised": [r["mean_velocity_normalised"] for r in ser],
@@ -53,6 +77,10 @@ def friction_summary(short: list, long: list, kern: list, res: dict) -> dict:
     out["dt_median"] = short[0]["dt_median"] if short else None
     out["resolved_slide"] = lists(long)
     out["kernel_only"] = {r["variant"]: {"mean_velocity_normalised": r["mean_velocity_normalised"]} for r in kern}
+    if none:
+        out["no_interaction"] = {r["variant"]: {"mean_velocity_normalised": r["mean_velocity_normalised"],
+                                                "below_surface": below_surface(r),
+                                                "t_end": float(r["_t"][-1])} for r in none}
     out["runs"] = {k: public(r) for k, r in res.items()}
     return out
 

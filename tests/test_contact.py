@@ -352,11 +352,12 @@ def test_sweep_expansion_and_validation(tmp_path, monkeypatch):
 
     raw, pts = sweep.expand("friction")
     names = [p.name for p in pts]
-    assert len(pts) == 15 and names[-1] == "kernel_only"
+    assert len(pts) == 16 and names[-2:] == ["kernel_only", "no_interaction"]
     mus = sorted({p.case.interactions[0].mu for p in pts if p.case.variant == "appendix"})
     assert mus == [0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2]
-    assert {p.case.variant for p in pts} == {"appendix", "long_slide", "kernel_only"}
+    assert {p.case.variant for p in pts} == {"appendix", "long_slide", "kernel_only", "no_interaction"}
     assert [p for p in pts if p.name == "kernel_only"][0].case.interactions[0].mode == "kernel"
+    assert [p for p in pts if p.name == "no_interaction"][0].case.interactions[0].mode == "none"
     raw, pts = sweep.expand("sliding_block")
     assert [p.case.interactions[0].mu for p in pts[:5]] == [0.1, 0.2, 0.4, 0.6, 0.8]
     assert {p.name for p in pts[5:]} == {"pure_coulomb", "uniform_zone", "soft", "stiff", "stiff3", "tall_block", "both_zones"}

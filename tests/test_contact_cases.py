@@ -50,6 +50,23 @@ def test_sliding_block_decelerates_at_mu_g():
 
 
 @pytest.mark.slow
+def test_friction_ball_with_no_surface_interaction_falls_through(tmp_path):
+    # Fig 4.10's last panel: mode none, the ball feels only gravity
+    res = run_case(resolve("friction", "no_interaction"))
+    assert res.status == "complete"
+    assert np.abs(res.dataset["force_surface_y"].values).max() == 0.0
+    pdf, js = report_case("friction", tmp_path)
+    assert pdf.stat().st_size > 1000
+    data = json.loads(js.read_text())
+    run = data["no_interaction"]["no_interaction"]
+    assert run["below_surface"] and run["t_end"] == 100.0
+    # nothing acts along x: the ball keeps its initial speed
+    assert run["mean_velocity_normalised"] == pytest.approx(1.0, abs=1e-9)
+    # it is not a kernel-only run, and no contact series holds it
+    assert data["kernel_only"] == {} and data["mu"] == [] and data["resolved_slide"]["mu"] == []
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("case, variant, t_end, keys", [
     ("penalty_bounce", "penalty", 150.0, ["restitution", "particles_left_behind"]),
     ("wall_bounce", "xsph", 60.0, ["restitution"]),

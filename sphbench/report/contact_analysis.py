@@ -27,6 +27,9 @@ bounce (``analyse_bounce``)
                            adaptively
     tracked particle       the ball's leading particle on its centre line (the
                            highlighted particle of Figs 3.5 and 4.7)
+    wall_bounce also reads the sweep xsph_eps: its JSON adds, over the points in order
+    of eps, the lists xsph_eps, restitution_vs_eps, min_gap_vs_eps, penetration_vs_eps,
+    disorder_vs_eps and particles_left_behind_vs_eps (contact_summary.xsph_eps_summary)
 friction / rolling (``analyse_slide``)
     mean_velocity_normalised  time average of the ball's centre-of-mass velocity
                            over the run / v0 (Fig 4.12)
@@ -37,6 +40,9 @@ friction / rolling (``analyse_slide``)
                            first reaches zero (r: centre of mass to the ball's
                            lowest particle); Coulomb: 1 / (1 + I / (M r^2)), 2/3
                            for a continuous disc rolling on its rim
+    runs with no interaction between slider and surface (mode none) go under the JSON
+    key no_interaction: mean_velocity_normalised, below_surface (the slider's highest
+    particle below the surface's lowest at the last frame) and t_end
 sliding slab (``analyse_slide`` with no spin)
     deceleration_over_mu_g slope while v falls from 0.9 v0 to 0.1 v0, / (mu g)
     normal_force_over_Mg   mean normal force over the same window / (M g)

@@ -537,6 +537,9 @@ class Quadratic(Strict):
 
     stabilisation: float = Field(1.0, ge=0, description="alpha: the fit residual's energy, alpha G V0 |r / h|^2 "
                                  "per neighbour weight; zero for every quadratic motion, so bending does not depend on it")
+    cell_quadrature: bool = Field(False, description="integrate each particle's strain energy over its lattice cell "
+                                  "with the fit's strain gradient (V0 dx^2 / 12 sum_k psi(dE / dX_k)): the bending "
+                                  "energy of N particles through a thickness without the midpoint rule's 1 - 1 / N^2")
 
 
 class Physics(Strict):

@@ -157,3 +157,83 @@ def test_deformation_gradient_exact_for_quadratic_motion_in_3d():
 
     sim = _step(case, u)
     np.testing.assert_allclose(sim.state.extra["Fq"], np.eye(3) + grad(sim.scene.x), atol=2e-8)
+
+
+def _cell_energy(sc, x):
+    """The cell term's energy (quadratic_total.cell_gradient_lines) in numpy, from the
+    fit of positions x: sum_a V0 dx^2 / 12 sum_k psi(sym(F^T dF / dX_k))."""
+    from sphbench import kernels, neighbours
+
+    h, d = sc.h, sc.dim
+    start, idx = neighbours.build(sc.x, sc.body, sc.kernel_mask, 2 * h)
+    rows = np.repeat(np.arange(sc.n), np.diff(start))
+    r = np.linalg.norm(sc.x[idx] - sc.x[rows], axis=1)
+    W = sc.wfac * np.array([kernels.cubic_f(q) for q in r / h])
+    V = sc.m / sc.rho0
+    Ainv, _ = fit_matrices(sc.x, V, start, idx, W, h)
+    D = (sc.x[idx] - sc.x[rows]) / h
+    mons = monomials(d)
+    p = np.stack([D[:, mo[0]] if len(mo) == 1 else D[:, mo[0]] * D[:, mo[1]] for mo in mons], axis=1)
+    q = np.einsum("eij,ej->ei", Ainv[rows], p) * (V[idx] * W)[:, None]
+    C = np.zeros((sc.n, d, len(mons)))
+    np.add.at(C, rows, (x[idx] - x[rows])[:, :, None] * q[:, None, :])
+    F = C[:, :, :d] / h
+    H = np.zeros((sc.n, d, d, d))
+    for c, mo in enumerate(mons[d:], start=d):
+        a, b = mo
+        H[:, :, a, b] += (2.0 if a == b else 1.0) * C[:, :, c] / h**2
+        if a != b:
+            H[:, :, b, a] += C[:, :, c] / h**2
+    lam = sc.K - 2.0 * sc.G / 3.0
+    e = np.zeros(sc.n)
+    for k in range(d):
+        g = np.einsum("niJ,niL->nJL", F, H[:, :, :, k])
+        g = 0.5 * (g + np.transpose(g, (0, 2, 1)))
+        tr = np.trace(g, axis1=1, axis2=2)
+        e += 0.5 * lam * tr**2 + sc.G * np.sum(g * g, axis=(1, 2))
+    return float(np.sum(V * V ** (2.0 / d) / 12.0 * e))
+
+
+def test_cell_quadrature_force_is_minus_the_gradient_of_its_energy():
+    """physics.quadratic.cell_quadrature: with no stress yet and alpha 0, a bent strip's
+    acceleration is the cell term's alone, and m a = -dE_c/dx to finite-difference
+    accuracy at every particle (the energy summed independently in numpy); its total
+    force is zero (equal and opposite pairs)."""
+    phys = dict(QUAD, quadratic={"stabilisation": 1.0, "cell_quadrature": True})
+    case = block_case(8, 4, physics=phys, steps=1, extra={"time": {"steps": 1, "dt": 1e-9}})
+    u = lambda X: 3.0 * _u(X)  # noqa: E731 - curvature 0.03 and other quadratic terms
+    sim = _step(case, u, alpha=0.0)
+    sc = sim.scene
+    x0 = sc.x + u(sc.x)
+    f = sc.m[:, None] * sim.state.acc
+    eps = 1e-6
+    grad = np.zeros_like(x0)
+    for i in range(sc.n):
+        for a in range(2):
+            xp, xm = x0.copy(), x0.copy()
+            xp[i, a] += eps
+            xm[i, a] -= eps
+            grad[i, a] = (_cell_energy(sc, xp) - _cell_energy(sc, xm)) / (2 * eps)
+    assert np.abs(f).max() > 1e-6  # the bent strip is pushed back
+    np.testing.assert_allclose(f, -grad, atol=1e-4 * np.abs(f).max())
+    assert np.abs(f.sum(axis=0)).max() < 1e-12
+
+
+def test_cell_quadrature_makes_the_bending_energy_exact_across_four_particles():
+    """Pure bending u_x = k x y, u_y = -k x^2 / 2 (small k) of a strip 4 particles thick
+    and 12 long: the cell term's energy is 1/N^2 = 1/16 of the strip's exact energy
+    (lam + 2 G) k^2 t^3 / 24 per unit length (eps_xx = k y), the share the particles' sum
+    of V0 psi(F) lacks (sum over rows of y_r^2 dx = (t^3 / 12)(1 - 1 / N^2)); the fit is
+    exact for quadratic motion at every particle, ends and surface rows included."""
+    from sphbench.scene import build_scene
+
+    sc = build_scene(_case(nx=12, ny=4))
+    k = 1e-3
+    X = sc.x - sc.x.mean(axis=0)
+    u = np.stack([k * X[:, 0] * X[:, 1], -0.5 * k * X[:, 0] ** 2], axis=1)
+    lam, G = sc.K[0] - 2.0 * sc.G[0] / 3.0, sc.G[0]
+    exact = (lam + 2 * G) * k**2 * 4.0**3 / 24.0 * 12.0
+    # the particles' own midpoint sum of the same energy density
+    mid = np.sum(sc.m / sc.rho0 * 0.5 * (lam + 2 * G) * (k * X[:, 1]) ** 2)
+    assert mid / exact == pytest.approx(15.0 / 16.0, rel=1e-12)
+    assert _cell_energy(sc, sc.x + u) / exact == pytest.approx(1.0 / 16.0, rel=5e-3)  # O(k) terms

@@ -34,6 +34,10 @@ bending stiffness does not depend on alpha. lam = 1e-8 (monomials scaled by h) o
 makes A invertible where the support cannot resolve a square (2 particles through a
 thickness): there it keeps the linear fit in that direction.
 Viscosity enters as in the total form (physics/total_lagrangian.py), with F from the fit.
+``physics.quadratic.cell_quadrature`` adds each particle's strain energy over its own
+lattice cell from the fit's strain gradient (cell_gradient_lines): one strain per
+particle is the midpoint rule, which gives a strip of N particles through its thickness
+(1 - 1 / N^2) of its bending energy.
 """
 from __future__ import annotations
 
@@ -152,9 +156,17 @@ class QuadraticTotalLagrangian(Term):
         # beta = 2 G V0 d / sum_b w_ab |X_ab|^2: with alpha = 1 a residual r_ab = eps X_ab is
         # charged the shear energy G eps:eps V0 of the strain eps (module doc)
         bq = eq * 2.0 * scene.G * V * d / np.where(m2 > 0.0, m2, np.inf)
-        return {"Vtl": V, "Btl": np.zeros((n, d, d)), "Gtl": np.zeros((n, d, d)), "Fq": np.zeros((n, d, d)),
+        extra = {}
+        if self.cell:
+            # the cell term's coefficient V0 dx^2 / 12 (dx = V0^(1/d), the lattice cell) and
+            # the Lame constant lambda = K - 2 G / 3 (plane strain in 2D, as the stress update)
+            extra = {"gq": eq * V * V ** (2.0 / d) / 12.0, "lq": scene.K - 2.0 * scene.G / 3.0,
+                     "hq": np.full(n, 1.0 / h)}
+        return {**extra, "Vtl": V, "Btl": np.zeros((n, d, d)), "Gtl": np.zeros((n, d, d)), "Fq": np.zeros((n, d, d)),
                 "Aq": Ainv, "Ah": eq[:, None, None] * Ainv[:, :d, :] / h, "Cq": np.zeros((n, d, m)),
                 "Tq": np.zeros((n, d, m)), "bq": bq, "Sq": shift, "eq": eq}
+
+    cell: bool = False  # the cell-integrated strain energy (cell_gradient_lines)
 
     def _m(self, d):
         return len(monomials(d))
@@ -207,6 +219,8 @@ class QuadraticTotalLagrangian(Term):
         lines.append("qV = Vtl[i]")
         lines += [f"Tq[i, {a}, {c}] = qV * (" + " + ".join(f"qP{a}{b} * Ah[i, {b}, {c}]" for b in range(d)) + ")"
                   for a in range(d) for c in range(m)]
+        if self.cell:
+            lines += cell_gradient_lines(d)
         # the base pair tensor carries only the viscosity: G = F^-T B / J as in the total form
         lines += [f"sr2[i, {a}, {b}] = 0.0" for a in range(d) for b in range(d)]
         lines.append("qJi = 1.0 / qJ if qJ != 0.0 else 0.0")
@@ -246,10 +260,78 @@ class QuadraticTotalLagrangian(Term):
         return "\n".join(lines)
 
 
+def cell_gradient_lines(d: int) -> list[str]:
+    """Source (update_sigma, after T_a) adding the cell term's share to T_a.
+
+    One strain per particle integrates the strain energy over the body with the midpoint
+    rule: a bending strain varies linearly across each particle's cell, and its energy
+    over N cells through a thickness t is (t^3 / 12)(1 - 1 / N^2) of the exact one. The
+    fit's quadratic coefficients hold the second derivatives of the motion,
+    H_k = dF / dX_k, so each particle integrates over its own cell (side dx, dx^d = V0)
+    the quadratic expansion psi(E_a + xi . grad E): with g_k = dE / dX_k = sym(F^T H_k)
+    (the Green strain's gradient: objective) and psi(g) = lambda / 2 (tr g)^2 + mu g : g,
+
+        E_c = sum_a gq_a sum_k psi(g_k),   gq = V0 dx^2 / 12,
+
+    (the cross term averages to zero over the cell). Its derivative with respect to the
+    fit C_a = sum_b (x_b - x_a) (x) q_ab is Z_a (d x m), and the pair form of the
+    momentum equation takes it as T_a += Z_a A_a^-1 (T_a = dE / dC_a A_a^-1 for any
+    energy of C_a), so the force stays equal and opposite per pair and conservative.
+    Exact for a bent strip: sum over rows of (y_r^2 + dx^2 / 12) dx = t^3 / 12."""
+    mons = monomials(d)
+    col = {mo: c for c, mo in enumerate(mons)}
+    m = len(mons)
+    lines = ["qgc = gq[i]", "qla = lq[i]", "qih = hq[i]"]  # hq = 1 / h (the update has no h)
+    # H[i][J][K] = d2 x_i / dX_J dX_K from C[:, (J, K)]: (2 if J == K else 1) / h^2
+    for i in range(d):
+        for J in range(d):
+            for K in range(d):
+                c = col[(min(J, K), max(J, K))]
+                f = "2.0" if J == K else "1.0"
+                lines.append(f"qH{i}{J}{K} = {f} * Cq[i, {i}, {c}] * (qih * qih)")
+    for k in range(d):
+        # g_k = sym(F^T H_k), S_k = lambda tr g_k I + 2 mu g_k
+        for J in range(d):
+            for L in range(d):
+                if J <= L:
+                    a = " + ".join(f"qf{i}{J} * qH{i}{L}{k}" for i in range(d))
+                    b = " + ".join(f"qf{i}{L} * qH{i}{J}{k}" for i in range(d))
+                    lines.append(f"qg{J}{L} = 0.5 * ({a} + {b})")
+        lines.append("qtr = " + " + ".join(f"qg{J}{J}" for J in range(d)))
+        for J in range(d):
+            for L in range(d):
+                lo, hi = min(J, L), max(J, L)
+                lines.append(f"qs{J}{L} = qgc * (2.0 * Gi * qg{lo}{hi}" + (" + qla * qtr)" if J == L else ")"))
+        # dE/dF += sum_k H_k S_k,  dE/dH[i][L][k] = (F S_k)[i][L]
+        for i in range(d):
+            for J in range(d):
+                term = " + ".join(f"qH{i}{L}{k} * qs{L}{J}" for L in range(d))
+                lines.append(f"qZF{i}{J} = {'' if k == 0 else f'qZF{i}{J} + '}{term}")
+            for L in range(d):
+                lines.append(f"qZH{i}{L}{k} = " + " + ".join(f"qf{i}{J} * qs{J}{L}" for J in range(d)))
+    # Z = dE/dC: the linear columns through F = C[:, :d] / h, the quadratic ones through H
+    for i in range(d):
+        for c, mo in enumerate(mons):
+            if len(mo) == 1:
+                lines.append(f"qZ{i}_{c} = qZF{i}{mo[0]} * qih")
+            elif mo[0] == mo[1]:
+                lines.append(f"qZ{i}_{c} = 2.0 * qZH{i}{mo[0]}{mo[0]} * (qih * qih)")
+            else:
+                J, K = mo
+                lines.append(f"qZ{i}_{c} = (qZH{i}{J}{K} + qZH{i}{K}{J}) * (qih * qih)")
+    lines += [f"Tq[i, {i}, {c}] += " + " + ".join(f"qZ{i}_{e} * Aq[i, {e}, {c}]" for e in range(m))
+              for i in range(d) for c in range(m)]
+    return lines
+
+
 def build(case):
     qd = case.physics.quadratic
     if qd is None or case.physics.formulation != "total":
         return None
-    return QuadraticTotalLagrangian("quadratic_total", {"alpha": qd.stabilisation},
-                                    arrays=("Vtl", "Btl", "Gtl", "Fq", "Aq", "Ah", "Cq", "Tq", "bq", "Sq", "eq"),
+    arrays = ("Vtl", "Btl", "Gtl", "Fq", "Aq", "Ah", "Cq", "Tq", "bq", "Sq", "eq")
+    if qd.cell_quadrature:
+        arrays += ("gq", "lq", "hq")
+    term = QuadraticTotalLagrangian("quadratic_total", {"alpha": qd.stabilisation}, arrays=arrays,
                                     keeps_sr2_symmetric=False, needs_w=True)
+    term.cell = bool(qd.cell_quadrature)
+    return term

@@ -133,8 +133,17 @@ def wendland_points() -> list[dict]:
     return out
 
 
+def quadratic_points() -> list[dict]:
+    """catalogue/sweeps/slenderness_quadratic.toml: the slenderness sweep and the t = 4
+    bending tests with the scheme docs/BENDING.md recommends (buckling variant
+    ``quadratic``)."""
+    pts = sweep_points() + [p for p in bending_points() if p["name"].startswith("bend_t4")]
+    return [{"name": p["name"], "variant": "quadratic", "set": p["set"]} for p in pts]
+
+
 SWEEPS = {"slenderness": sweep_points, "slenderness_t8": t8_points, "slenderness_rate": rate_points,
-          "bending": bending_points, "slenderness_wendland": wendland_points}
+          "bending": bending_points, "slenderness_wendland": wendland_points,
+          "slenderness_quadratic": quadratic_points}
 
 
 def sweep_toml(name, description, points, jobs=2) -> str:
@@ -144,6 +153,8 @@ def sweep_toml(name, description, points, jobs=2) -> str:
     for p in points:
         out.append("[[points]]")
         out.append(f'name = "{p["name"]}"')
+        if "variant" in p:
+            out.append(f'variant = "{p["variant"]}"')
         out.append("set = { " + ", ".join(f'"{k}" = {_toml_value(v)}' for k, v in p["set"].items()) + " }")
         out.append("")
     return "\n".join(out)

@@ -72,6 +72,12 @@ Measures (reports/buckling.json):
                      sweep ``bending``) gives it instead, and
                      ``t_eff_ratio_t8_method`` says so; ``t_eff_ratio_bending_t4``
                      is the same test at t = 4, to set beside t_eff_ratio.
+    recommended_scheme
+                     the same fit (t_eff_ratio, fit_r2, critical_load_error_raw and
+                     _fitted, per point with its Southwell fit) and the bending tests
+                     of the runs of the scheme docs/BENDING.md recommends for slender
+                     bodies (sweep ``slenderness_quadratic``: buckling variant
+                     ``quadratic``); every key above is the thesis scheme's.
 A point whose rule fails (``rule_converged`` false: no fixed point, fewer than 8
 samples in the window, or a Southwell R^2 below 0.95) has P_cr = nan and is left
 out of every fit; the JSON lists it with the reason visible in its fields.
@@ -101,14 +107,14 @@ class Settings(BaseModel):
 
 
 def _group_key(r):
-    return (r["role"], r["end"], r["L"], r["spacing"], r["periods"], r["damping"], r["drive"])
+    return (r["scheme"], r["role"], r["end"], r["L"], r["spacing"], r["periods"], r["damping"], r["drive"])
 
 
 def collect(name: str) -> dict:
     """Analyse every complete run of the case's catalogue variants and sweep points as
     they are specified now (runs.specified_runs; a run of an older engine only with a
     warning); the latest run of each (role, end, L, spacing, periods, damping, drive)
-    wins."""
+    wins (and of each scheme, ``scheme`` of buckling_analysis.scheme_of)."""
     res = {}
     runs = {}
     for s in matching(specified_cases(name), statuses=("complete",)).values():
@@ -127,7 +133,8 @@ def collect(name: str) -> dict:
 
 
 @register("buckling", settings=Settings,
-          sweeps=("slenderness", "slenderness_t8", "slenderness_rate", "slenderness_wendland", "bending"))
+          sweeps=("slenderness", "slenderness_t8", "slenderness_rate", "slenderness_wendland", "bending",
+                  "slenderness_quadratic"))
 def report(name: str, out_dir):
     res = collect(name)
     summ = summarise(res)
@@ -135,7 +142,8 @@ def report(name: str, out_dir):
     with pdf_pages(pdf) as pages:
         import matplotlib.pyplot as plt
 
-        for fig in figures(res, summ):
+        # the pages draw the thesis scheme's runs; the recommended scheme's are in the JSON
+        for fig in figures({k: r for k, r in res.items() if r["scheme"] == "thesis"}, summ):
             pages.savefig(fig)
             plt.close(fig)
     js = write_json(out_dir / f"{name}.json", summ)

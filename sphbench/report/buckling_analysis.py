@@ -82,6 +82,18 @@ def critical_load(load, lateral, t, load_window=LOAD_WINDOW, seed_window=SEED_WI
 
 
 
+def scheme_of(case) -> str:
+    """The scheme a run used, from its spec: "thesis" (updated form), "corrected"
+    (updated, gradient correction), "total" (B-corrected total form), "quadratic" (total
+    form with the quadratic fit), "quadratic_cell" (the same with its cell quadrature)."""
+    ph = case.physics
+    if ph.formulation == "total":
+        if ph.quadratic is None:
+            return "total"
+        return "quadratic_cell" if ph.quadratic.cell_quadrature else "quadratic"
+    return "corrected" if ph.gradient_correction else "thesis"
+
+
 def strut_of(case):
     """Strut geometry and loading read from a resolved case."""
     b = case.body("strut")
@@ -223,7 +235,8 @@ def analyse_bending(ds, case, st) -> dict:
     k2 = F * Lb**3 / (3.0 * Ep * I * (d - d_shear))
     ts, ke, se = ds.time_of_step.values, ds.kinetic_energy.values, ds.strain_energy.values
     fin = ts > 0.9 * ts[-1]
-    return {"variant": ds.attrs.get("variant") or "base", "role": "bending", "end": st["end"], "L": L, "t": t,
+    return {"variant": ds.attrs.get("variant") or "base", "scheme": scheme_of(case), "role": "bending",
+            "end": st["end"], "L": L, "t": t,
             "spacing": st["spacing"], "particles_across": int(round(t / st["spacing"])), "periods": st["periods"],
             "damping": case.physics.damping.rate if case.physics.damping else 0.0, "drive": st["drive"],
             "particles": int(ds.attrs["particles"]), "steps": int(ds.attrs["steps"]),
@@ -250,7 +263,8 @@ def analyse(ds) -> dict:
     cr = critical_load(P, a1, t)
     lam = float(an.slenderness(L, t))
     out = {
-        "variant": ds.attrs.get("variant") or "base", "role": st["role"], "end": st["end"], "L": L, "t": t,
+        "variant": ds.attrs.get("variant") or "base", "scheme": scheme_of(case), "role": st["role"],
+        "end": st["end"], "L": L, "t": t,
         "spacing": st["spacing"], "particles_across": int(round(t / st["spacing"])), "slenderness": lam,
         "L_over_t": L / t, "particles": int(ds.attrs["particles"]), "steps": int(ds.attrs["steps"]),
         "wall_seconds": float(ds.attrs["wall_seconds"]), "E_plane_strain": E, "P_euler": PE,

@@ -82,8 +82,49 @@ def _public(r):
     return {k: v for k, v in r.items() if not k.startswith("_")}
 
 
+RECOMMENDED = "quadratic_cell"  # the scheme docs/BENDING.md recommends for slender bodies (scheme_of)
+
+
+def recommended(runs: list[dict]) -> dict | None:
+    """The recommended scheme's sweep and bending-test runs, with the thesis scheme's
+    fit applied to them (fit_sweep): t_eff_ratio from the fixed-free points,
+    critical_load_error_raw over every point that has a critical load."""
+    mine = [r for r in runs if r["scheme"] == RECOMMENDED]
+    if not mine:
+        return None
+    sweep = sorted([r for r in mine if r["role"] == "sweep"], key=lambda r: (r["end"], -r["L"]))
+    bend = sorted([r for r in mine if r["role"] == "bending"], key=lambda r: (r["spacing"], -r["L"]))
+    fit = fit_sweep(sweep) if sweep else {}
+    ok = [p for p in sweep if np.isfinite(p["P_cr"])]
+    out = {"scheme": RECOMMENDED, "sweep": "slenderness_quadratic (buckling variant quadratic)",
+           "n_sweep_runs": len(sweep), "points_run": [f"{'ff' if r['end'] == 'fixed-free' else 'cc'}_L{r['L']:g}"
+                                                       for r in sweep]}
+    out.update({k: fit.get(k) for k in ("t_eff_ratio", "t_eff_ratio_from", "fit_r2", "critical_load_error_raw",
+                                          "critical_load_error_fitted", "t_eff_ratio_bending_length",
+                                          "t_eff_ratio_joint_least_squares")})
+    out["fits_per_end"] = fit.get("per_end")
+    out["points"] = fit.get("per_point")
+    out["points_without_P_cr"] = fit.get("excluded")
+    # a single point's own effective thickness, sqrt(P_cr / P_E): with one fixed-free point no fit is made
+    out["t_eff_ratio_per_point"] = {f"{'ff' if p['end'] == 'fixed-free' else 'cc'}_L{p['L']:g}":
+                                    math.sqrt(p["P_cr"] / p["P_euler"]) for p in ok}
+    out["bending"] = [{k: r[k] for k in ("particles_across", "L", "bending_length", "force", "tip_deflection",
+                                         "tip_deflection_euler_bernoulli", "tip_deflection_shear",
+                                         "tip_deflection_drift_last_10pct", "ke_over_se_final", "t_eff_ratio")}
+                      for r in bend]
+    ks = [r["t_eff_ratio"] for r in bend if r["particles_across"] == 4 and np.isfinite(r["t_eff_ratio"])]
+    out["t_eff_ratio_bending_t4"] = float(np.mean(ks)) if ks else None
+    out["targets"] = {"t_eff_ratio_at_least_0.95": (out["t_eff_ratio"] or 0.0) >= 0.95 if sweep else None,
+                      "critical_load_error_raw_at_most_0.15":
+                          (out["critical_load_error_raw"] if out["critical_load_error_raw"] is not None else 1e9)
+                          <= 0.15 if sweep else None}
+    return out
+
+
 def summarise(res: dict) -> dict:
-    runs = list(res.values())
+    every = list(res.values())
+    # every key but recommended_scheme is the thesis scheme's (the catalogue's base case)
+    runs = [r for r in every if r["scheme"] == "thesis"]
     sweep = sorted([r for r in runs if r["role"] == "sweep"], key=lambda r: (r["end"], -r["L"]))
     t8 = sorted([r for r in runs if r["role"] == "t8"], key=lambda r: (r["end"], -r["L"]))
     rate = [r for r in runs if r["role"] == "rate_check"]
@@ -199,5 +240,6 @@ def summarise(res: dict) -> dict:
         "critical_load_error_fitted_below_0.2": (out["critical_load_error_fitted"] or 1e9) < 0.2,
         "fit_r2_at_least_0.95": (out["fit_r2"] or -1e9) >= 0.95,
         "mode_shape_rms_error_below_0.1": (out["mode_shape_rms_error"] or 1e9) < 0.1}
-    out["runs"] = [_public(r) for r in runs]
+    out["recommended_scheme"] = recommended(every)
+    out["runs"] = [_public(r) for r in every]
     return out

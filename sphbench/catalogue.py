@@ -236,7 +236,7 @@ def _shown(key: str) -> str:
 
 # the tags of the spec's tagged unions (spec.Shape, spec.Condition, spec.Damage): they
 # appear in a validation error's location between a list entry and its field
-_TAGS = ("rectangle", "disc", "ring", "polygon", "profile", "box", "sphere", "velocity", "force", "clamp",
+_TAGS = ("rectangle", "disc", "ring", "polygon", "profile", "box", "sphere", "shell", "velocity", "force", "clamp",
          "linear_softening", "grady_kipp")
 
 

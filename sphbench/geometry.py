@@ -67,7 +67,7 @@ def bounding_box(shape) -> tuple[np.ndarray, np.ndarray]:
     if k in ("rectangle", "box"):
         o = np.asarray(shape.origin, float)
         return o, o + np.asarray(shape.size, float)
-    if k in ("disc", "ring", "sphere"):
+    if k in ("disc", "ring", "sphere", "shell"):
         c = np.asarray(shape.centre, float)
         r = shape.outer if k == "ring" else shape.radius
         return c - r, c + r
@@ -111,6 +111,8 @@ def inside(shape, p):
         return inside_polygon(p, shape.vertices)
     if k == "profile":
         return inside_profile(p, shape)
+    if k == "shell":
+        raise ValueError("a shell is a surface, not a region: it cannot be a cut-out")
     raise ValueError(f"unknown shape kind {k!r}")
 
 
@@ -127,13 +129,47 @@ def inside_profile(p, shape):
     return (x > -_TOL) & (x < shape.length + _TOL) & (y > cut - _TOL) & (y < shape.width - cut + _TOL)
 
 
+def shell_points(shape, spacing: float, offset) -> np.ndarray:
+    """Points on the surface of a disc (2D) or sphere (3D) about one spacing apart: where
+    the lattice's lines cross the surface. A crossing of a line along axis a is kept where
+    a is the normal's largest component (the first such axis at a tie), so the surface is
+    cut into 2d patches, each the lattice of the other axes projected onto it along a:
+    neighbours on a patch are at most sqrt(2) spacings apart along the surface, and a point
+    near the pole of axis a lies exactly over (or under) a lattice point of the plane
+    across a (so a shell pressed into a lattice-aligned face meets one column of it per
+    point)."""
+    c = np.asarray(shape.centre, float)
+    R = float(shape.radius)
+    d = len(c)
+    out = []
+    for a in range(d):
+        others = [b for b in range(d) if b != a]
+        grid = lattice(c[others] - R, c[others] + R, spacing, np.asarray(offset, float)[others])
+        rho2 = np.sum((grid - c[others]) ** 2, axis=1)
+        grid, rho2 = grid[rho2 <= R * R + _TOL], rho2[rho2 <= R * R + _TOL]
+        h = np.sqrt(np.maximum(R * R - rho2, 0.0))
+        for sign in (-1.0, 1.0):
+            p = np.empty((len(grid), d))
+            p[:, others] = grid
+            p[:, a] = c[a] + sign * h
+            n = np.abs(p - c)
+            keep = np.argmax(n + 1e-12 * (d - np.arange(d)), axis=1) == a
+            out.append(p[keep & ((sign < 0) | (h > _TOL))])
+    return np.concatenate(out)
+
+
 def body_points(geometry, spacing: float, dim: int) -> np.ndarray:
-    """Lattice points of a body geometry (base shape minus cut-outs)."""
+    """Lattice points of a body geometry (base shape minus cut-outs); a shell's points
+    are on its surface (shell_points)."""
     lo, hi = bounding_box(geometry.shape)
     lo, hi = lo[:dim], hi[:dim]
     off = geometry.lattice_offset if geometry.lattice_offset is not None else [0.5 * spacing] * dim
-    pts = lattice(lo, hi, spacing, off)
-    keep = inside(geometry.shape, pts)
+    if geometry.shape.kind == "shell":
+        pts = shell_points(geometry.shape, spacing, off[:dim])
+        keep = np.ones(len(pts), dtype=bool)
+    else:
+        pts = lattice(lo, hi, spacing, off)
+        keep = inside(geometry.shape, pts)
     for cut in geometry.subtract:
         keep &= ~inside(cut, pts)
     pts = pts[keep]

@@ -112,8 +112,11 @@ def estimate(case: Case) -> Estimate:
         box = float(np.prod((hi - lo) / dx + 3.0))  # the lattice built over the bounding box, with margins
         cells = float(np.prod(np.maximum((hi - lo) / dx, 1.0)))  # lattice cells in the bounding box
         members = float(np.prod(b.array.count)) if getattr(b, "array", None) is not None else 1.0
-        frac = _fill_fraction(g.shape, g.subtract, lo, hi, d) if box < 1e15 else 1.0
-        n = cells * frac * members
+        if g.shape.kind == "shell":  # a surface: its points themselves (as many as its area in cells)
+            n = float(len(geometry.body_points(g, dx, d))) * members
+        else:
+            frac = _fill_fraction(g.shape, g.subtract, lo, hi, d) if box < 1e15 else 1.0
+            n = cells * frac * members
         per_body[b.name] = n
         particles += n
         lattice = max(lattice, box)

@@ -150,32 +150,33 @@ class Profile(Strict):
     waist_h: float = Field(gt=0)
 
 
-class Box(Strict):
+class Box(Rectangle):
     """A 3D rectangle: the cell centres of [origin, origin + size] (a rectangle with
-    three components is the same set of points)."""
+    three components is the same set of points); its fields and checks are Rectangle's."""
 
     kind: Literal["box"]
-    origin: Vector
-    size: Vector
-
-    @field_validator("size")
-    @classmethod
-    def _positive(cls, v):
-        if any(s <= 0 for s in v):
-            raise ValueError(f"every size must be > 0 (got {v})")
-        return v
 
 
-class Sphere(Strict):
-    """A 3D disc: lattice points within ``radius`` of ``centre``."""
+class Sphere(Disc):
+    """A 3D disc: lattice points within ``radius`` of ``centre``; its fields and checks
+    are Disc's."""
 
     kind: Literal["sphere"]
-    centre: Vector
-    radius: float = Field(gt=0)
     closed: bool = Field(True, description="include lattice points exactly on the surface")
 
 
-Shape = Annotated[Union[Rectangle, Disc, Ring, Polygon, Profile, Box, Sphere], Field(discriminator="kind")]
+class Shell(Strict):
+    """The surface of a disc (2D) or sphere (3D) of ``radius`` about ``centre``, sampled where
+    the lattice's lines cross it, about one spacing apart (geometry.shell_points): a rigid
+    indenter whose particles follow its curvature below one spacing of depth. A surface,
+    not a region: it is never a cut-out."""
+
+    kind: Literal["shell"]
+    centre: Vector
+    radius: float = Field(gt=0)
+
+
+Shape = Annotated[Union[Rectangle, Disc, Ring, Polygon, Profile, Box, Sphere, Shell], Field(discriminator="kind")]
 
 
 class Bow(Strict):
@@ -217,6 +218,13 @@ class Geometry(Strict):
     jitter: float = Field(0.0, ge=0.0, lt=0.5, description="random displacement, in spacings")
     jitter_seed: int = 0
     bow: Optional[Bow] = Field(None, description="shaped initial perturbation, in length units")
+
+    @field_validator("subtract")
+    @classmethod
+    def _no_shell_cut(cls, v):
+        if any(c.kind == "shell" for c in v):
+            raise ValueError("a shell is a surface, not a region: it cannot be a cut-out")
+        return v
 
 
 # ---------------------------------------------------------------- bodies
@@ -465,6 +473,9 @@ Condition = Annotated[
 class Viscosity(Strict):
     alpha: float = Field(1.0, ge=0)
     beta: float = Field(0.0, ge=0)
+    switch: Literal["none", "balsara"] = Field(
+        "none", description="balsara: Pi_ab scaled by the pair mean of |div v| / (|div v| + |curl v| "
+        "+ 1e-4 c / h), so compression keeps it and rotation and bending shed it (docs/PHYSICS.md 2.4)")
 
 
 class XSPH(Strict):
@@ -474,6 +485,10 @@ class XSPH(Strict):
 class ArtificialStress(Strict):
     n: float = Field(6.0, gt=0)
     eps: float = Field(0.3, ge=0)
+    pairs: Literal["relative", "closer", "all"] = Field(
+        "all", description="relative: f_ab^n - f0_ab^n, f0 of the pair's initial distance; closer: "
+        "max(f_ab^n - 1, 0), pairs closer than the spacing; all: f_ab^n on every pair (Gray et al. "
+        "2001) (docs/PHYSICS.md 2.6)")
 
 
 class Plasticity(Strict):
@@ -490,6 +505,7 @@ class LinearSofteningDamage(Strict):
     kind: Literal["linear_softening"]
     kappa0: float = Field(gt=0, description="strain at which damage starts")
     kappa_c: float = Field(gt=0, description="strain of full damage")
+    max_rate: Optional[float] = Field(None, gt=0, description="largest dD/dt, per time unit; D then follows the present strain (default: no limit)")
     bodies: Optional[list[str]] = Field(None, description="bodies that damage (default: all)")
 
     @model_validator(mode="after")
@@ -508,10 +524,10 @@ class GradyKippDamage(Strict):
     length_unit: float = Field(1.0, gt=0, description="one case length unit (a spacing) in the length unit of k")
     thickness: float = Field(1.0, gt=0, description="2D: out-of-plane thickness of the flaw volume, case length units")
     flaws_per_particle: Optional[float] = Field(None, gt=0, description="flaws drawn per particle (default ln N)")
-    max_rate: Optional[float] = Field(None, gt=0, description="largest dD/dt, per time unit; D then follows the present strain (default: no limit)")
     growth_speed: float = Field(0.4, gt=0, description="crack-growth speed over the longitudinal sound speed")
     growth_radius: Optional[float] = Field(None, gt=0, description="R_s of dD^(1/3)/dt = c_g / R_s (default h)")
     seed: int = Field(0, description="seed of the flaw distribution")
+    max_rate: Optional[float] = Field(None, gt=0, description="largest dD/dt, per time unit (default: no limit beyond the crack growth)")
     bodies: Optional[list[str]] = Field(None, description="bodies that damage (default: all)")
 
 
@@ -530,7 +546,6 @@ class Hourglass(Strict):
     alpha: float = Field(10.0, gt=0, description="strength of the pair penalty on F X_ab - x_ab, in units of E")
 
 
-    max_rate: Optional[float] = Field(None, gt=0, description="largest dD/dt, per time unit (default: no limit beyond the crack growth)")
 class Quadratic(Strict):
     """The total form's quadratic-fit gradient and residual stabilisation
     (physics/quadratic_total.py, docs/BENDING.md)."""

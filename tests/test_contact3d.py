@@ -145,7 +145,9 @@ def _pair(xb, normals, va=(0, 0, 0), vb=(0, 0, 0), mu=0.0, R=1.0, k=1.0, hat=1.0
     nn = np.array([len(normals), 0])
     par = np.zeros(C.NPAR)
     par[C.P_R], par[C.P_K], par[C.P_MU], par[C.P_STICK], par[C.P_HAT], par[C.P_DX] = R, k, mu, 0.5, hat, 1.0
-    return x, v, m, nrm, nn, par
+    tan = np.zeros((2, 3, 6))
+    C.tangent_frames3(nrm, nn, tan)
+    return x, v, m, nrm, tan, nn, par
 
 
 @pytest.mark.parametrize("xb, fn", [
@@ -157,8 +159,8 @@ def _pair(xb, normals, va=(0, 0, 0), vb=(0, 0, 0), mu=0.0, R=1.0, k=1.0, hat=1.0
     ((0.0, 0.0, -0.2), 1.2),           # behind the surface, still in the zone
 ])
 def test_cube_zone_hand_values(xb, fn):
-    x, v, m, nrm, nn, par = _pair(xb, [(0.0, 0.0, 1.0)])
-    fx, fy, fz, f = C.zone_force3(0, 1, x, v, m, nrm, nn, par, 0.1)
+    x, v, m, nrm, tan, nn, par = _pair(xb, [(0.0, 0.0, 1.0)])
+    fx, fy, fz, f = C.zone_force3(0, 1, x, v, m, nrm, tan, nn, par, 0.1)
     assert f == pytest.approx(fn, abs=1e-12)
     assert (fx, fy, fz) == pytest.approx((0.0, 0.0, fn), abs=1e-12)
 
@@ -167,26 +169,26 @@ def test_edge_zone_is_the_intersection_and_acts_along_least_penetration():
     nx, nz = (1.0, 0.0, 0.0), (0.0, 0.0, 1.0)
     # b is 0.3 outside the x face and 0.8 outside the z face: the z face (least
     # penetration) pushes, with R - 0.8 = 0.2, hat (1 - 0.3)(1 - 0) in z's tangents
-    x, v, m, nrm, nn, par = _pair((0.3, 0.0, 0.8), [nx, nz])
-    fx, fy, fz, f = C.zone_force3(0, 1, x, v, m, nrm, nn, par, 0.1)
+    x, v, m, nrm, tan, nn, par = _pair((0.3, 0.0, 0.8), [nx, nz])
+    fx, fy, fz, f = C.zone_force3(0, 1, x, v, m, nrm, tan, nn, par, 0.1)
     assert (fx, fy, fz) == pytest.approx((0.0, 0.0, 0.2 * 0.7), abs=1e-12)
     # a neighbour column's particle beside the x face (1.02 away) is outside
-    x, v, m, nrm, nn, par = _pair((1.02, 0.0, 0.0), [nx, (0.0, 1.0, 0.0)])
-    assert C.zone_force3(0, 1, x, v, m, nrm, nn, par, 0.1)[3] == 0.0
+    x, v, m, nrm, tan, nn, par = _pair((1.02, 0.0, 0.0), [nx, (0.0, 1.0, 0.0)])
+    assert C.zone_force3(0, 1, x, v, m, nrm, tan, nn, par, 0.1)[3] == 0.0
 
 
 def test_friction_in_the_tangent_plane_and_cap():
     # b presses 0.5 into the z face's zone and slides along (3, 4, 0) / 5
     dt = 0.1
-    x, v, m, nrm, nn, par = _pair((0.0, 0.0, 0.5), [(0.0, 0.0, 1.0)], vb=(0.3, 0.4, 0.0), mu=0.2)
-    fx, fy, fz, f = C.zone_force3(0, 1, x, v, m, nrm, nn, par, dt)
+    x, v, m, nrm, tan, nn, par = _pair((0.0, 0.0, 0.5), [(0.0, 0.0, 1.0)], vb=(0.3, 0.4, 0.0), mu=0.2)
+    fx, fy, fz, f = C.zone_force3(0, 1, x, v, m, nrm, tan, nn, par, dt)
     assert f == pytest.approx(0.5)
     assert fz == pytest.approx(0.5)
     # Coulomb: mu F_n = 0.1 against the slip (the cap 0.5 * 0.5 * 0.5 / 0.1 = 1.25 is above)
     assert (fx, fy) == pytest.approx((-0.1 * 0.6, -0.1 * 0.8), rel=1e-12)
     # slow slip: the cap (stick fraction 0.5 of m_ab |v_t| / dt) binds
-    x, v, m, nrm, nn, par = _pair((0.0, 0.0, 0.5), [(0.0, 0.0, 1.0)], vb=(0.003, 0.004, 0.0), mu=0.2)
-    fx, fy, fz, f = C.zone_force3(0, 1, x, v, m, nrm, nn, par, dt)
+    x, v, m, nrm, tan, nn, par = _pair((0.0, 0.0, 0.5), [(0.0, 0.0, 1.0)], vb=(0.003, 0.004, 0.0), mu=0.2)
+    fx, fy, fz, f = C.zone_force3(0, 1, x, v, m, nrm, tan, nn, par, dt)
     cap = 0.5 * 0.5 * 0.005 / dt
     assert (fx, fy) == pytest.approx((-cap * 0.6, -cap * 0.8), rel=1e-12)
 
@@ -311,3 +313,63 @@ def test_flags_keep_under_a_small_compression():
     kept, *_ = _normals(_cube(8))
     C.surface_flags3(p, body, s, i, 4 * H * H, float(C.full_count(3, H)), kept)
     assert kept[face] == 1 and kept[k[(0.5, 0.5, 3.5)]] == 2 and kept[k[(3.5, 3.5, 3.5)]] == 0
+
+
+# ---------------------------------------------------------------- shell indenters
+@pytest.mark.parametrize("centre, R", [([16.5, 16.5, 26.5], 10.0), ([0.3, 0.1, 0.2], 5.0), ([25.5, 30.5], 10.0)])
+def test_shell_points_lie_on_the_surface_about_one_spacing_apart(centre, R):
+    from types import SimpleNamespace
+
+    from scipy.spatial import cKDTree
+
+    c = np.asarray(centre)
+    p = geometry.shell_points(SimpleNamespace(centre=centre, radius=R), 1.0, [0.5] * len(c))
+    np.testing.assert_allclose(np.linalg.norm(p - c, axis=1), R, atol=1e-9)
+    d, _ = cKDTree(p).query(p, k=2)
+    # no point twice; every point has a neighbour within sqrt(2) spacings (a patch's
+    # lattice projected on a slope of at most 45 degrees)
+    assert d[:, 1].min() > 0.05 and d[:, 1].max() <= math.sqrt(2.0)
+    # the surface is covered: no point of a fine sampling of it is further than 1.5
+    # spacings from a point in 3D, 0.75 in 2D (inside a patch its cells are at most
+    # sqrt(2) x sqrt(2) spacings; the largest holes are at the borders of the patches:
+    # measured on 400,000 samples 1.26 / 1.23 / 1.35 for R 10 / 5 / 20, 0.66 in 2D)
+    rng = np.random.default_rng(1)
+    u = rng.normal(size=(20000, len(c)))
+    q = c + R * u / np.linalg.norm(u, axis=1)[:, None]
+    assert cKDTree(p).query(q)[0].max() < (1.5 if len(c) == 3 else 0.75)
+    # the lower cap's points lie over the lattice points of the plane below (offset 0.5)
+    low = p[p[:, -1] - c[-1] < -0.8 * R]
+    np.testing.assert_allclose(np.mod(low[:, :-1] - 0.5, 1.0) * (np.mod(low[:, :-1] - 0.5, 1.0) < 0.5), 0.0,
+                               atol=1e-9)
+
+
+def test_shell_as_a_cut_out_is_refused_in_one_line():
+    b = _box("block", [0, 0, 0], [4, 4, 4])
+    b["geometry"]["subtract"] = [{"kind": "shell", "centre": [2, 2, 2], "radius": 1.0}]
+    with pytest.raises(SpecError) as e:
+        _case3([b])
+    msg = str(e.value)
+    assert "\n" not in msg and "subtract" in msg and "shell" in msg
+
+
+def test_shell_on_a_face_carries_the_penalty_sum_of_its_points():
+    # a shell cap R 5 held delta = 0.5 past first touch over the top face of a held block:
+    # each point over the face sits over one face particle (w = 1, the face normal exact),
+    # so the load is sum_i k (R_contact - gap_i) over the points, k = E dx = 1 (hand value:
+    # 13 points, 3.6095)
+    R, delta = 5.0, 0.5
+    shell = {"name": "shell", "geometry": {
+        "shape": {"kind": "shell", "centre": [4.5, 4.5, 3.5 - delta + R], "radius": R},
+        "subtract": [{"kind": "box", "origin": [-10, -10, 6.0], "size": [30, 30, 20]}]}}
+    case = _case3([_box("block", [0, 0, 0], [9, 9, 3]), shell],
+                  [{"bodies": ["block", "shell"], "mode": "contact", "R_contact": 1.0, "stiffness": 1.0,
+                    "zones": "first"}], steps=1,
+                  conditions=[{"name": "shell", "body": "shell", "velocity": [0, 0, 0]},
+                              {"name": "block", "body": "block", "velocity": [0, 0, 0]}],
+                  output={"frames": 1, "diagnostics_every": 1})
+    p = geometry.body_points(case.body("shell").geometry, 1.0, 3)
+    pen = np.clip(1.0 - (p[:, 2] - 2.5), 0.0, None)
+    assert (pen > 0).sum() == 13
+    ds = Simulation(case).run(None).dataset
+    assert ds.force_shell_z.values[-1] == pytest.approx(pen.sum(), rel=1e-12)
+    assert abs(ds.force_shell_x.values[-1]) < 1e-12 and abs(ds.force_shell_y.values[-1]) < 1e-12

@@ -19,9 +19,10 @@ def small_waisted(variant):
     raw["report"]["waist_x"] = 20.0
     raw["time"]["t_end"] = 250.0
     raw["output"]["frames"] = 50
-    for side in ("left", "right"):
-        v = raw["variants"]["ramped"]["conditions"][side]
-        v["schedule"] = [[0.0, 0.0], [80.0, 1.0]]
+    for var in raw["variants"].values():
+        for side in ("left", "right"):
+            if side in var.get("conditions", {}):
+                var["conditions"][side]["schedule"] = [[0.0, 0.0], [80.0, 1.0]]
     return resolve_raw(raw, "waisted_damage.toml", variant)
 
 
@@ -72,3 +73,59 @@ def test_grady_kipp_runs_damage_monotone_and_seed_dependent():
     assert Da[-1].max() > 0.0
     assert np.all(np.diff(Da, axis=0) >= 0) and Da.min() >= 0 and Da.max() <= 1
     assert not np.array_equal(Da[-1], Dc[-1])
+
+
+@pytest.mark.slow
+def test_small_waisted_bar_rate_limit(tmp_path):
+    """The rate-limited variant: between two frames no particle's D rises by more than
+    max_rate x the time between them, and the report gives its first D >= 0.5 and
+    its damage profile along the bar."""
+    case = small_waisted("ramped_max_rate")
+    rate = case.physics.damage.max_rate
+    assert rate == 0.01
+    res = run_case(case)
+    assert res.status == "complete"
+    import xarray as xr
+
+    ds = xr.open_dataset(res.path)
+    D, t = ds["damage"].values, ds.time.values
+    rise = np.diff(D, axis=0).max(axis=1)
+    assert np.all(rise <= rate * np.diff(t) * (1 + 1e-9))
+    assert D[-1].max() > 0.5  # the limit delays damage; it does not stop it
+    _, js = report_case("waisted_damage", tmp_path / "rep")
+    r = json.loads(js.read_text())["variants"]["ramped_max_rate"]
+    assert r["max_rate"] == rate
+    assert r["first_damaged_time"] is not None and r["first_damaged_time"] >= r["first_damage_time"]
+    prof = r["damage_profile"]
+    assert len(prof["x"]) == len(prof["final"]) == len(prof["first"]) == 40  # one column per spacing
+    assert max(prof["first"]) >= 0.5 and max(prof["final"]) == pytest.approx(D[-1].max())
+    assert 0.0 <= r["grip_end_damage"] <= 1.0 and 0.0 <= r["waist_damage"] <= 1.0
+
+
+@pytest.mark.slow
+def test_grady_kipp_sensitivity_summary(monkeypatch):
+    """The sensitivity summary over a small m grid: each point's seed band holds its
+    mean; a smaller m lowers every flaw threshold (k V is far above 1), so it damages more."""
+    from sphbench.report import damage as rd
+    from sphbench.report import inputs
+
+    pts = []
+    for m in (6.375, 8.5):
+        for seed in (1, 2):
+            c = small_gk(seed)
+            c = c.model_copy(update={"physics": c.physics.model_copy(update={
+                "damage": c.physics.damage.model_copy(update={"m": m})})})
+            pts.append((f"m={m},seed={seed}", Simulation(c).run(None).dataset))
+    for name, ds in pts:
+        ds.attrs["variant"] = f"seed_{name[-1]}"
+    monkeypatch.setattr(inputs, "sweep_runs", lambda sweep: pts)
+    sens = rd.sensitivity()["appendix"]
+    assert sens["m"] == [6.375, 8.5] and sens["k"] == [1.4e19]
+    for p in sens["points"]:
+        assert p["seeds"] == 2
+        assert p["damaged_fraction_min"] <= p["damaged_fraction_mean"] <= p["damaged_fraction_max"]
+    lo, ref = sens["points"]
+    assert lo["damaged_fraction_mean"] > ref["damaged_fraction_mean"]
+    assert sens["m_span"] == pytest.approx(lo["damaged_fraction_mean"] - ref["damaged_fraction_mean"])
+    assert sens["k_span"] is None and sens["k_reading"] is None  # one k only
+    assert set(sens["_maps"]) == {(6.375, 1.4e19), (8.5, 1.4e19)}

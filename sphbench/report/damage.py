@@ -19,6 +19,19 @@ variant under ``variants``):
     separated                        the particles with D < 0.99 no longer join the
                                      two ends (graph of initial neighbours <= 1.5 dx)
     peak_load, peak_load_time        largest tensile grip force (force_right_x)
+    first_damaged_x, _y, _time       the same for the first particle to reach D >= 0.5
+    first_damaged_width_excess, first_damaged_at_waist
+    grip_end_damage, waist_damage    final mean D within 5 spacings of the bar's ends /
+                                     within 5 spacings of the waist
+    max_rate                         the variant's physics.damage.max_rate (null: none)
+    damage_profile                   {x: initial x of each column of particles (one
+                                     spacing wide), first / final: the largest D of the
+                                     column in the first_damaged frame / the last frame}
+    rate_sweep                       (top level, when sweeps/waisted_damage_rate has
+                                     runs) {variant: lists over max_rate, sorted:
+                                     max_rate, first_damaged_x, first_damaged_time,
+                                     first_damaged_at_waist, first_damage_x, grip_end_damage,
+                                     waist_damage, damaged_fraction, separated}
 
 ``grady_kipp_hole.json`` (top level: the Appendix loading, variants seed_K; the
 same keys for the ramped 3-row grips, variants ramped_seed_K, under ``ramped``):
@@ -32,6 +45,14 @@ same keys for the ramped 3-row grips, variants ramped_seed_K, under ``ramped``):
                         sets (D >= 0.5): 1 when the seeds damage the same particles
     first_damage_time   {seed: ...}
     damage_monotone, damage_in_range (all seeds)
+    sensitivity         (when sweeps/grady_kipp_sensitivity has runs) {loading:
+                        {m: [...], k: [...], points: [{m, k, seeds, damaged_fraction_mean,
+                        _min, _max, _std, hole_zone_damage_mean, edge_zone_damage_mean,
+                        first_damage_time_mean}, ...] over the m x k grid,
+                        m_span / k_span: max - min over m (k 1.4e19) / over k (m 8.5) of
+                        damaged_fraction_mean, seed_spread: the largest max - min over
+                        the seeds of any point, k_reading: damaged_fraction_mean at
+                        k 4.1e19 minus at 1.4e19 (m 8.5)}}
 """
 from __future__ import annotations
 
@@ -137,6 +158,33 @@ def analyse_waisted(ds) -> dict:
     out["separated"] = bool(not _connected(x0, D[-1] < FULL, 1.5 * sp,
                                            x0[:, 0] <= x0[:, 0].min() + 0.5 * sp,
                                            x0[:, 0] >= x0[:, 0].max() - 0.5 * sp))
+    # the first particle to reach D >= DAMAGED (D > 0 alone can be a trace the rate
+    # limit leaves where a strain fluctuation passed)
+    dmg = (D >= DAMAGED).any(axis=1)
+    fd = int(np.argmax(dmg)) if dmg.any() else None
+    if fd is not None:
+        i = int(np.argmax(D[fd]))
+        out["first_damaged_x"] = float(x0[i, 0])
+        out["first_damaged_y"] = float(x0[i, 1])
+        out["first_damaged_time"] = float(ds.time.values[fd])
+        excess = width(x0[i, 0]) - wmin
+        out["first_damaged_width_excess"] = float(excess)
+        out["first_damaged_at_waist"] = bool(excess <= 1.0 * sp)
+    else:
+        out.update(first_damaged_x=None, first_damaged_y=None, first_damaged_time=None,
+                   first_damaged_width_excess=None, first_damaged_at_waist=False)
+    xs = x0[:, 0]
+    ends = (xs <= xs.min() + 5 * sp) | (xs >= xs.max() - 5 * sp)
+    waist_x = float(case.report.get("waist_x", shape.x0 + 0.5 * shape.length))
+    out["grip_end_damage"] = float(D[-1][ends].mean())
+    out["waist_damage"] = float(D[-1][np.abs(xs - waist_x) <= 5 * sp].mean())
+    out["max_rate"] = getattr(case.physics.damage, "max_rate", None)
+    col = np.round((xs - xs.min()) / sp).astype(int)
+    cx = np.array([xs[col == c].mean() for c in range(col.max() + 1)])
+    def colmax(d):
+        return [float(d[col == c].max()) for c in range(col.max() + 1)]
+    out["damage_profile"] = {"x": cx.tolist(), "first": colmax(D[fd]) if fd is not None else None,
+                             "final": colmax(D[-1])}
     ts, fr = _force_at(ds, "force_right_x")
     if fr is not None and len(fr):
         # the right grip moves +x; the bar pulls it back: tension = -force
@@ -223,9 +271,86 @@ def waisted_history_page(results: dict):
     return fig
 
 
+def profile_page(results: dict, waist_x: float):
+    """The largest D of each column of the bar against x, when the first particle
+    reaches D >= DAMAGED (solid) and at the end (dashed), every variant."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(results), 1, figsize=(8.5, 1.9 * len(results) + 0.6), sharex=True, squeeze=False)
+    for ax, (v, r) in zip(axes[:, 0], results.items()):
+        pr = r["damage_profile"]
+        lim = f"max_rate {r['max_rate']:g}" if r["max_rate"] is not None else "no rate limit"
+        if pr["first"] is not None:
+            ax.plot(pr["x"], pr["first"], "-", lw=1.2, label=f"t = {r['first_damaged_time']:.0f} (first D >= {DAMAGED})")
+        ax.plot(pr["x"], pr["final"], "--", lw=0.9, label=f"t = {r['t_end']:.0f}")
+        ax.axvline(waist_x, color="0.6", lw=0.8)
+        ax.set_ylim(-0.03, 1.03)
+        ax.set_ylabel("max D")
+        ax.set_title(f"{v} ({lim})", fontsize=9)
+        ax.legend(fontsize=7, loc="upper center")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("initial x (the grips at the ends, the waist at the grey line)")
+    fig.suptitle("Damage profile along the bar: the largest D across it, per column", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+RATE_KEYS = ("first_damaged_x", "first_damaged_time", "first_damaged_at_waist", "first_damage_x",
+             "grip_end_damage", "waist_damage", "damaged_fraction", "separated")
+
+
+def rate_sweep() -> dict:
+    """The points of sweeps/waisted_damage_rate, analysed: variant -> lists over max_rate."""
+    from .inputs import sweep_runs
+    from ..sweep import sweep_paths
+
+    if "waisted_damage_rate" not in sweep_paths():
+        return {}
+    rows: dict[str, list] = {}
+    for _, ds in sweep_runs("waisted_damage_rate"):
+        r = analyse_waisted(ds)
+        if r["max_rate"] is not None:
+            rows.setdefault(r["variant"], []).append(r)
+    out = {}
+    for v, items in sorted(rows.items()):
+        items.sort(key=lambda r: r["max_rate"])
+        out[v] = {"max_rate": [r["max_rate"] for r in items]}
+        out[v].update({k: [r[k] for r in items] for k in RATE_KEYS})
+    return out
+
+
+def rate_sweep_page(sweep: dict, results: dict, waist_x: float):
+    """Where and when the bar first reaches D >= DAMAGED against max_rate; the runs
+    without a limit as horizontal lines."""
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    for (v, s), c in zip(sweep.items(), ["C0", "C1", "C2", "C3"]):
+        dist = [abs(x - waist_x) if x is not None else np.nan for x in s["first_damaged_x"]]
+        tt = [t if t is not None else np.nan for t in s["first_damaged_time"]]
+        a1.semilogx(s["max_rate"], dist, "o-", color=c, label=v)
+        a2.semilogx(s["max_rate"], tt, "o-", color=c, label=v)
+        base = results.get(v)
+        if base is not None and base["first_damaged_x"] is not None:
+            a1.axhline(abs(base["first_damaged_x"] - waist_x), color=c, ls=":", label=f"{v}, no limit")
+            a2.axhline(base["first_damaged_time"], color=c, ls=":", label=f"{v}, no limit")
+    a1.set_xlabel("max_rate (largest dD/dt)")
+    a1.set_ylabel("|x - waist| of the first particle with D >= 0.5")
+    a1.set_title("Where the bar damages first (0: the waist; 50: a grip)")
+    a2.set_xlabel("max_rate (largest dD/dt)")
+    a2.set_ylabel("time")
+    a2.set_title(f"When the first particle reaches D >= {DAMAGED}")
+    for a in (a1, a2):
+        a.legend(fontsize=7)
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def report_waisted(name, out_dir):
     runs = _latest_by_variant(name)
     results = {v: analyse_waisted(ds) for v, ds in runs.items()}
+    sweep = rate_sweep()
     some = next(iter(runs.values()))
     main = case_of(some).report.get("main_variant", "ramped")
     main_key = main if main in results else sorted(results)[0]
@@ -238,10 +363,16 @@ def report_waisted(name, out_dir):
                      else "no damage")
             save_page(pages, maps_page(ds, f"{name}/{v}: {where}", _early_late(r, ds.sizes["time"])))
         save_page(pages, waisted_history_page(results))
+        waist_x = float(case_of(some).report.get("waist_x", 50.0))
+        save_page(pages, profile_page(results, waist_x))
+        if sweep:
+            save_page(pages, rate_sweep_page(sweep, results, waist_x))
     public = {v: {k: val for k, val in r.items() if not k.startswith("_")} for v, r in results.items()}
     out = dict(public[main_key])
     out["main_variant"] = main_key
     out["variants"] = public
+    if sweep:
+        out["rate_sweep"] = sweep
     js = write_json(out_dir / f"{name}.json", out)
     return pdf, js
 
@@ -322,9 +453,131 @@ def fraction_page(names, groups, results):
     return fig
 
 
+M_REF, K_REF, K_OTHER = 8.5, 1.4e19, 4.1e19  # the Appendix's m, k as read, k's other reading
+
+
+def _close(a, b) -> bool:
+    return abs(a - b) <= 1e-6 * abs(b)
+
+
+def sensitivity() -> dict:
+    """The points of sweeps/grady_kipp_sensitivity, analysed: loading -> the m x k grid,
+    each point over its seeds (mean, min, max, std), plus the maps' data of seed 0."""
+    from .inputs import sweep_runs
+    from ..sweep import sweep_paths
+
+    if "grady_kipp_sensitivity" not in sweep_paths():
+        return {}
+    cells: dict[tuple, list] = {}
+    maps: dict[tuple, tuple] = {}
+    for _, ds in sweep_runs("grady_kipp_sensitivity"):
+        dm = case_of(ds).physics.damage
+        r = analyse_gk(ds)
+        key = (_group(r["variant"]), float(dm.m), float(dm.k))
+        cells.setdefault(key, []).append(r)
+        if r["seed"] == min([r["seed"]] + [q["seed"] for q in cells[key]]):
+            maps[key] = (ds.position.values[-1], ds["damage"].values[-1])
+    out = {}
+    for g in sorted({k[0] for k in cells}, key=lambda g: (g != "appendix", g)):
+        ms = sorted({k[1] for k in cells if k[0] == g})
+        ks = sorted({k[2] for k in cells if k[0] == g})
+        pts = []
+        for m in ms:
+            for k in ks:
+                rs = cells.get((g, m, k))
+                if not rs:
+                    continue
+                fr = np.array([r["damaged_fraction"] for r in rs])
+                ft = [r["first_damage_time"] for r in rs if r["first_damage_time"] is not None]
+                pts.append({"m": m, "k": k, "seeds": len(rs),
+                            "damaged_fraction_mean": float(fr.mean()), "damaged_fraction_min": float(fr.min()),
+                            "damaged_fraction_max": float(fr.max()),
+                            "damaged_fraction_std": float(fr.std(ddof=1)) if len(fr) > 1 else 0.0,
+                            "hole_zone_damage_mean": float(np.mean([r["hole_zone_damage"] for r in rs])),
+                            "edge_zone_damage_mean": float(np.mean([r["edge_zone_damage"] for r in rs])),
+                            "first_damage_time_mean": float(np.mean(ft)) if ft else None})
+
+        def at(m=None, k=None):
+            return [p for p in pts if (m is None or _close(p["m"], m)) and (k is None or _close(p["k"], k))]
+
+        def span(rows):
+            v = [p["damaged_fraction_mean"] for p in rows]
+            return float(max(v) - min(v)) if len(v) > 1 else None
+
+        ref, other = at(M_REF, K_REF), at(M_REF, K_OTHER)
+        out[g] = {"m": ms, "k": ks, "points": pts, "m_span": span(at(k=K_REF)), "k_span": span(at(m=M_REF)),
+                  "seed_spread": float(max(p["damaged_fraction_max"] - p["damaged_fraction_min"] for p in pts)),
+                  "k_reading": (other[0]["damaged_fraction_mean"] - ref[0]["damaged_fraction_mean"]
+                                if ref and other else None),
+                  "_maps": {(m, k): v for (gg, m, k), v in maps.items() if gg == g}}
+    return out
+
+
+def sensitivity_page(g: str, sens: dict):
+    """The damaged fraction against m (a line per k) and against k (a line per m), the
+    seeds' min-max drawn as a band."""
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    pts = sens["points"]
+    for k, c in zip(sens["k"], ["C0", "C1", "C2", "C3", "C4"]):
+        rows = [p for p in pts if _close(p["k"], k)]
+        x = [p["m"] for p in rows]
+        a1.plot(x, [p["damaged_fraction_mean"] for p in rows], "o-", color=c, label=f"k {k:.2g}")
+        a1.fill_between(x, [p["damaged_fraction_min"] for p in rows], [p["damaged_fraction_max"] for p in rows],
+                        color=c, alpha=0.2)
+    for m, c in zip(sens["m"], ["C5", "C6", "C7", "C8"]):
+        rows = [p for p in pts if _close(p["m"], m)]
+        x = [p["k"] for p in rows]
+        a2.semilogx(x, [p["damaged_fraction_mean"] for p in rows], "o-", color=c, label=f"m {m:g}")
+        a2.fill_between(x, [p["damaged_fraction_min"] for p in rows], [p["damaged_fraction_max"] for p in rows],
+                        color=c, alpha=0.2)
+    a1.axvline(M_REF, color="0.6", lw=0.8)
+    a2.axvline(K_REF, color="0.6", lw=0.8)
+    a2.axvline(K_OTHER, color="0.6", lw=0.8, ls=":")
+    a1.set_xlabel("Weibull m (Appendix 8.5: grey)")
+    a2.set_xlabel("Weibull k, per cm^2 (reading taken 1.4e19: grey; the other, 4.1e19: dotted)")
+    for a in (a1, a2):
+        a.set_ylabel(f"final fraction with D >= {DAMAGED}")
+        a.legend(fontsize=7)
+        a.grid(alpha=0.3)
+    fig.suptitle(f"grady_kipp_hole, {g} loading: damaged fraction against m and k "
+                 f"(mean of {pts[0]['seeds']} seeds, band: seeds' min-max)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def sensitivity_maps_page(g: str, sens: dict):
+    """The final damage of the first seed at every (m, k) of the grid."""
+    import matplotlib.pyplot as plt
+
+    ms, ks, maps = sens["m"], sens["k"], sens["_maps"]
+    fig, axes = plt.subplots(len(ms), len(ks), figsize=(2.6 * len(ks), 2.6 * len(ms) + 0.6), squeeze=False,
+                             constrained_layout=True)
+    sc = None
+    for a, m in enumerate(ms):
+        for b, k in enumerate(ks):
+            ax = axes[a, b]
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if (m, k) not in maps:
+                ax.set_axis_off()
+                continue
+            pos, D = maps[(m, k)]
+            sc = ax.scatter(pos[:, 0], pos[:, 1], c=D, s=0.6, cmap="inferno_r", vmin=0, vmax=1)
+            ax.set_aspect("equal")
+            ax.set_title(f"m {m:g}, k {k:.2g}: {100 * np.mean(D >= DAMAGED):.1f}%", fontsize=7)
+    if sc is not None:
+        fig.colorbar(sc, ax=axes.ravel().tolist(), label="D", shrink=0.6)
+    fig.suptitle(f"grady_kipp_hole, {g} loading: final damage against m (rows) and k (columns), first seed",
+                 fontsize=10)
+    return fig
+
+
 def report_gk(name, out_dir):
     runs = _latest_by_variant(name)
     results = {v: analyse_gk(ds) for v, ds in runs.items()}
+    sens = sensitivity()
     groups: dict[str, list[str]] = {}
     for v in sorted(results, key=lambda v: results[v]["seed"]):
         groups.setdefault(_group(v), []).append(v)
@@ -338,11 +591,16 @@ def report_gk(name, out_dir):
                                        _early_late(results[first], ds.sizes["time"])))
             save_page(pages, seed_maps_page(g, runs, results, groups[g]))
         save_page(pages, fraction_page(names, groups, results))
+        for g, sg in sens.items():
+            save_page(pages, sensitivity_page(g, sg))
+            save_page(pages, sensitivity_maps_page(g, sg))
     out = _gk_summary(results, groups[names[0]])
     out["loading"] = names[0]
     for g in names[1:]:
         out[g] = _gk_summary(results, groups[g])
         out[g]["loading"] = g
+    if sens:
+        out["sensitivity"] = {g: {k: v for k, v in sg.items() if not k.startswith("_")} for g, sg in sens.items()}
     js = write_json(out_dir / f"{name}.json", out)
     return pdf, js
 
@@ -359,7 +617,8 @@ class Settings(BaseModel):
     waist_x: float | None = None
 
 
-@register("waisted_damage", "grady_kipp_hole", settings=Settings)
+@register("waisted_damage", settings=Settings, sweeps=("waisted_damage_rate",))
+@register("grady_kipp_hole", settings=Settings, sweeps=("grady_kipp_sensitivity",))
 def report(name: str, out_dir):
     if name == "grady_kipp_hole":
         return report_gk(name, out_dir)

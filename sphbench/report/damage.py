@@ -340,7 +340,10 @@ def rate_sweep_page(sweep: dict, results: dict, waist_x: float):
     a2.set_xlabel("max_rate (largest dD/dt)")
     a2.set_ylabel("time")
     a2.set_title(f"When the first particle reaches D >= {DAMAGED}")
+    rates = sorted({r for s in sweep.values() for r in s["max_rate"]})
     for a in (a1, a2):
+        a.set_xticks(rates, [f"{r:g}" for r in rates])
+        a.minorticks_off()
         a.legend(fontsize=7)
         a.grid(alpha=0.3)
     fig.tight_layout()
@@ -475,7 +478,7 @@ def sensitivity() -> dict:
         r = analyse_gk(ds)
         key = (_group(r["variant"]), float(dm.m), float(dm.k))
         cells.setdefault(key, []).append(r)
-        if r["seed"] == min([r["seed"]] + [q["seed"] for q in cells[key]]):
+        if r["seed"] == min(q["seed"] for q in cells[key]):  # the lowest seed's map
             maps[key] = (ds.position.values[-1], ds["damage"].values[-1])
     out = {}
     for g in sorted({k[0] for k in cells}, key=lambda g: (g != "appendix", g)):

@@ -2,6 +2,7 @@
 the physics stack. Pure numpy; no time stepping here."""
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -62,6 +63,7 @@ class Scene:
     # for body arrays, whose members are bodies of their own
     group: np.ndarray | None = None
     member_group: np.ndarray | None = None  # declared body of each member
+    warnings: list = field(default_factory=list)  # the build's warning lines (split_warnings)
 
     @property
     def n(self) -> int:
@@ -99,6 +101,9 @@ def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
     body = np.concatenate(bid)
     group = np.concatenate(gid)
     check_overlap(case, x, group)
+    notes = split_warnings(case, x, v, group)
+    for line in notes:
+        _warn_once(case, line)
     n = len(x)
     vmask = np.zeros((n, d), bool)
     vpres = np.zeros((n, d))
@@ -136,7 +141,7 @@ def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
     scene = Scene(case, x, v, m_all, np.concatenate(rho0), np.concatenate(K), np.concatenate(G),
                   cs_all, body, member_names, vmask, vpres, cond, cond_names, kmask, stack,
                   extra=force_condition.fill(n, d, m_all, loads) if loads else {}, group=group,
-                  member_group=np.asarray(member_group, np.int64))
+                  member_group=np.asarray(member_group, np.int64), warnings=notes)
     for term in stack.terms:  # initial values of the terms' own arrays
         scene.extra.update(term.scene_arrays(scene))
     return scene
@@ -168,6 +173,74 @@ def check_overlap(case: Case, x: np.ndarray, group: np.ndarray) -> None:
                                  f"{names[b]!r} (the first at ({at}), {dist[i]:.3g} apart, under {tol:.3g}); the "
                                  f"bodies overlap: move one, or give the pair mode = 'none' to let them pass "
                                  f"through each other")
+
+
+# Two bodies touch when particles of both are closer than TOUCH spacings: neighbouring
+# lattice rows are 1 spacing apart, a row left empty between the bodies makes 2.
+TOUCH = 1.5
+# the fields of a body that carry its initial velocity (split_warnings)
+VELOCITY_FIELDS = ("velocity", "velocity_profile", "spin")
+_WARNED: set = set()
+
+
+def split_warnings(case: Case, x: np.ndarray, v: np.ndarray, group: np.ndarray) -> list[str]:
+    """Warning lines for pairs of bodies that touch at t = 0 with no interaction declared
+    between them, where the default does what a body split by hand did not ask for:
+
+    * ``default_interaction = "none"``: the two bodies pass through each other;
+    * the default kernel interaction, between two free bodies that differ only in their
+      initial velocity: they are joined into one body (exactly as if they were one,
+      to round-off) that starts with a velocity jump across their interface.
+
+    A pair declared in ``interactions`` (any mode, "none" included) is never warned about."""
+    from scipy.spatial import cKDTree
+
+    names = [b.name for b in case.bodies]
+    declared = {frozenset(it.bodies) for it in case.interactions}
+    reach = TOUCH * case.spacing
+    out = []
+    for a in range(len(names)):
+        for b in range(a + 1, len(names)):
+            ba, bb = case.bodies[a], case.bodies[b]
+            if frozenset((ba.name, bb.name)) in declared:
+                continue
+            split = False
+            if case.default_interaction == "kernel":
+                if ba.motion != "free" or bb.motion != "free":
+                    continue
+                keep = set(VELOCITY_FIELDS) | {"name", "geometry"}
+                same = ba.model_dump(exclude=keep) == bb.model_dump(exclude=keep)
+                split = same and any(getattr(ba, f) != getattr(bb, f) for f in VELOCITY_FIELDS)
+                if not split:
+                    continue
+            ia, ib = np.flatnonzero(group == a), np.flatnonzero(group == b)
+            dist, j = cKDTree(x[ib]).query(x[ia], distance_upper_bound=reach)
+            close = np.flatnonzero(dist < reach)
+            if not len(close):
+                continue
+            pair = f"bodies {ba.name!r} and {bb.name!r} touch ({len(close)} particles of {ba.name!r} within " \
+                   f"{TOUCH:g} spacings of {bb.name!r})"
+            if split:
+                jump = float(np.linalg.norm(v[ia[close]] - v[ib[j[close]]], axis=1).max())
+                out.append(f"{pair} and differ only in their initial velocity: with no interaction declared "
+                           f"the kernel joins them into one body that starts with a velocity jump of {jump:.3g} "
+                           f"across their interface; for a velocity field over one body give it a "
+                           f"velocity_profile, or declare the pair (mode = 'kernel') to keep the split")
+            else:
+                out.append(f"{pair} but do not interact (default_interaction = 'none' and no interaction "
+                           f"declared): they pass through each other; declare the pair (mode = 'kernel' joins "
+                           f"them, 'contact', or 'none' to keep them apart without this line), or make them one "
+                           f"body with a velocity_profile")
+    return out
+
+
+def _warn_once(case: Case, line: str) -> None:
+    """Print a build warning on stderr once per process (a case is built more than once
+    on its way to a run: validation, the size check, the run itself)."""
+    label = case.name + (f"/{case.variant}" if case.variant else "")
+    if (label, line) not in _WARNED:
+        _WARNED.add((label, line))
+        print(f"warning: {label}: {line}", file=sys.stderr)
 
 
 def kernel_mask(case: Case, member_group: np.ndarray) -> np.ndarray:

@@ -1,5 +1,6 @@
 """The thesis's time step: the thesis_dt variants step at a fixed dt = 1 (docs/PHYSICS.md section 2.9)."""
 import numpy as np
+import pytest
 
 from sphbench.api import run
 from sphbench.catalogue import resolve, spec_dict
@@ -47,3 +48,27 @@ def test_stiffness_page_leaves_out_a_fixed_step_variant():
     assert list(fig.axes[0].lines[0].get_xdata()) == [0.3, 1.0]
     # with the fixed-step variant as the only other contact run there is no series to draw
     assert penalty_stiffness_page({"penalty": r(0.3), "thesis_dt": r(0.3, 1.0)}) is None
+
+
+@pytest.mark.slow
+def test_thesis_step_changes_the_bounce_by_under_two_per_cent():
+    """docs/RESULTS.md ("The thesis's time step"): the A.6 figures at dt = 1 against cfl 0.3."""
+    from sphbench.report.contact_analysis import analyse_bounce
+
+    a, b = (analyse_bounce(run("penalty_bounce", v, save=False, threads=1)) for v in ("penalty", "thesis_dt"))
+    assert b["dt_fixed"] == 1.0 and a["dt_fixed"] is None
+    assert b["steps"] < a["steps"] / 2.5
+    for key in ("restitution", "min_gap", "contact_time", "peak_force"):
+        assert b[key] == pytest.approx(a[key], rel=0.02), key
+
+
+@pytest.mark.slow
+def test_thesis_courant_on_a_coarse_plate_changes_its_profile_under_two_per_cent():
+    """The A.1 plate at spacing 2 (h = 3) with dt = 2: the thesis's Courant number 0.77."""
+    from sphbench.report.plate_hole import analyse
+
+    small = {"spacing": 2.0, "output": {"frames": 20}}
+    a = analyse(run("plate_hole", "appendix", overrides=small, save=False, threads=1))
+    b = analyse(run("plate_hole", "thesis_dt", overrides={**small, "time": {"dt": 2.0}}, save=False, threads=1))
+    for key in ("profile_rms_error_fem", "surface_ratio", "sigma_inf"):
+        assert b[key] == pytest.approx(a[key], rel=0.02), key

@@ -1,5 +1,7 @@
 """A tiny indentation that loads and unloads (the A.9 case, shrunk), and the
 velocity schedule that drives it."""
+import math
+
 import numpy as np
 import pytest
 
@@ -121,3 +123,53 @@ def test_tiny_contact_indentation_unloads(variant, tmp_path):
         assert r["max_von_mises_over_yield"] <= 1.0 + 1e-6
         assert r["residual_depth"] > 0.1  # a permanent dent (0.29 of a 0.6 indentation)
         assert r["plastic_work"] > 0 and r["plastic_dissipation"] > 0
+
+
+def test_hertz_line_load_inverts_the_half_width():
+    from sphbench.reference.analytic import hertz_cylinder_half_width
+    from sphbench.report.indentation_hertz import hertz_line_load
+
+    # P = pi a^2 E* / (4 R): a = 2, R = 10, E* = 1.1 gives 0.34558 (by hand: pi * 4 * 1.1 / 40)
+    assert hertz_line_load(2.0, 10.0, 1.1) == pytest.approx(math.pi * 4.0 * 1.1 / 40.0, rel=1e-14)
+    assert hertz_cylinder_half_width(hertz_line_load(2.0, 10.0, 1.1), 10.0, 1.1) == pytest.approx(2.0, rel=1e-14)
+
+
+def tiny_round(v=1e-3, turn=600.0):
+    """The round indenter on a 12 x 6 block: the lower arc of a shell R 4 over x = 6.5."""
+    raw = read_toml(find_case("indentation_round"))
+    raw["bodies"][0]["geometry"]["shape"]["size"] = [13.0, 6.0]
+    raw["bodies"][1]["geometry"]["shape"].update(centre=[6.5, 10.5], radius=4.0)
+    raw["bodies"][1]["geometry"]["subtract"][0].update(origin=[0.0, 9.0])
+    raw["conditions"][0]["velocity"] = [0.0, -v]
+    raw["conditions"][0]["schedule"] = [[0.0, 1.0], [turn, 1.0], [turn, -1.0], [2.0 * turn, -1.0]]
+    raw["time"]["t_end"] = 2.0 * turn
+    raw["output"]["frames"] = 12
+    raw["output"]["diagnostics_every"] = 1
+    return resolve_raw(raw, "indentation_round.toml", None)
+
+
+@pytest.mark.slow
+def test_round_indenter_page_and_key(tmp_path):
+    import json
+
+    from sphbench.runner import run_case
+
+    case = tiny_round()
+    sc = Simulation(case).scene
+    ind = sc.x[sc.body == 1]
+    # the shell's lowest point R_contact above the block's top particle under it, the
+    # points near the apex over the block's columns
+    assert ind[:, 1].min() == pytest.approx(6.5)
+    low = ind[ind[:, 1] < 7.5]
+    np.testing.assert_allclose(np.mod(low[:, 0] - 0.5, 1.0), 0.0, atol=1e-9)
+    res = run_case(case)
+    assert res.status == "complete"
+    _, js = report_case("indentation", tmp_path / "rep")
+    out = json.loads(js.read_text())
+    r = out["round_indenter"]
+    assert r["frames_compared"] >= 3 and r["peak_load"] > 0
+    assert r["peak_depth"] == pytest.approx(0.6, abs=1e-6)
+    # the key is the relative RMS of the load against Hertz's at the measured half-width
+    assert math.isfinite(out["round_indenter_error"]) and out["round_indenter_error"] >= 0.0
+    assert r["hertz_load_at_that_width"] == pytest.approx(
+        math.pi * r["contact_half_width_at_peak_depth"] ** 2 * r["E_star"] / (4.0 * r["radius"]))

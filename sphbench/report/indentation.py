@@ -1,13 +1,16 @@
 """The indentation report (A.9): its registration and the order of its pages.
 
 One run is measured in indentation_analysis.py (its docstring lists the measures and the
-JSON keys), the PDF pages are drawn in indentation_figures.py."""
+JSON keys), the PDF pages are drawn in indentation_figures.py. The round indenter
+(catalogue/indentation_round.toml) against Hertz line contact is measured and drawn in
+indentation_hertz.py: its last page, and the keys round_indenter_error and round_indenter."""
 from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict
 
 from ..runs import catalogue_runs
 from . import indentation_figures as F
+from . import indentation_hertz as H
 from . import register
 from .common import pdf_pages, save_page, write_json
 from .indentation_analysis import analyse
@@ -21,23 +24,32 @@ class Settings(BaseModel):
     block: str | None = None
     half_angle_deg: float | None = None
     apex_x: float | None = None
+    radius: float | None = None
 
 
-@register("indentation", settings=Settings)
+@register("indentation", settings=Settings, cases=["indentation", "indentation_round"])
 def report(name: str, out_dir):
     runs = catalogue_runs(name)
-    if not runs:
-        raise FileNotFoundError(f"no complete run of {name}: run `sphbench run {name}` first")
+    round_runs = catalogue_runs("indentation_round")
+    if not runs and not round_runs:
+        raise FileNotFoundError(f"no complete run of {name} or indentation_round: run `sphbench run {name}` first")
     res = {v: analyse(ds) for v, ds in runs.items()}
+    rnd = H.analyse(next(iter(round_runs.values()))) if round_runs else None
     order = sorted(res, key=lambda v: ({"elastic": 0, "plastic": 1, "plastic_text": 2, "elastic_kernel": 3}.get(v, 4), v))
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
-        save_page(pages, F.load_displacement_page(res, order))
-        save_page(pages, F.surface_profiles_page(res, order))
-        save_page(pages, F.contact_width_page(res, order))
-        save_page(pages, F.load_time_page(res, order, runs))
-        save_page(pages, F.plastic_zone_page(res, order))
-        save_page(pages, F.energy_budget_page(res, order))
+        if res:
+            save_page(pages, F.load_displacement_page(res, order))
+            save_page(pages, F.surface_profiles_page(res, order))
+            save_page(pages, F.contact_width_page(res, order))
+            save_page(pages, F.load_time_page(res, order, runs))
+            save_page(pages, F.plastic_zone_page(res, order))
+            save_page(pages, F.energy_budget_page(res, order))
+        if rnd is not None:
+            save_page(pages, H.page(rnd))
     public = {v: {k: val for k, val in res[v].items() if not k.startswith("_")} for v in order}
+    if rnd is not None:
+        public["round_indenter_error"] = rnd["error"]
+        public["round_indenter"] = {k: val for k, val in rnd.items() if not k.startswith("_") and k != "error"}
     js = write_json(out_dir / f"{name}.json", public)
     return pdf, js

@@ -190,7 +190,8 @@ def split_warnings(case: Case, x: np.ndarray, v: np.ndarray, group: np.ndarray) 
     * ``default_interaction = "none"``: the two bodies pass through each other;
     * the default kernel interaction, between two free bodies that differ only in their
       initial velocity: they are joined into one body (exactly as if they were one,
-      to round-off) that starts with a velocity jump across their interface.
+      to round-off) that starts with a velocity jump across their interface (what such a
+      stepped start costs against a velocity_profile: benchmarks/split_strips.py).
 
     A pair declared in ``interactions`` (any mode, "none" included) is never warned about."""
     from scipy.spatial import cKDTree

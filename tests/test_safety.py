@@ -16,7 +16,7 @@ from sphbench import store
 from sphbench.catalogue import resolve
 from sphbench.integrate import Simulation
 from sphbench.runner import run_case, run_id
-from tests.helpers import block_case
+from tests.helpers import block_case, block_toml
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -111,19 +111,7 @@ def test_sigterm_keeps_a_resumable_interrupted_run(tmp_path):
     interrupted run with its checkpoint, like Ctrl-C."""
     out = tmp_path / "results"
     spec = tmp_path / "long.toml"
-    spec.write_text("""name = "long"
-[[bodies]]
-name = "b"
-velocity = [0.01, 0.0]
-[bodies.geometry.shape]
-kind = "rectangle"
-origin = [0.0, 0.0]
-size = [6.0, 6.0]
-[time]
-steps = 100000000
-[output]
-frames = 100000
-""")
+    spec.write_text(block_toml("long", size=6.0, steps=100000000, frames=100000))
     env = {**os.environ, "SPHBENCH_RESULTS": str(out)}
     proc = subprocess.Popen([sys.executable, "-m", "sphbench.cli", "run", "long", "--spec", str(spec), "--quiet",
                              "--threads", "1", "--allow-large"], env=env, stdout=subprocess.PIPE,

@@ -2,7 +2,7 @@ import numpy as np
 
 from sphbench import store
 from sphbench.integrate import Simulation
-from tests.helpers import block_case
+from tests.helpers import block_case, block_toml
 
 
 def test_write_read_round_trip(tmp_path):
@@ -45,22 +45,7 @@ def test_reports_read_the_catalogue_spec_not_a_newer_experiment(tmp_path, capsys
     from sphbench.runner import run_case
 
     spec = tmp_path / "selection_probe.toml"
-    spec.write_text("""name = "selection_probe"
-dimension = 2
-spacing = 1.0
-[[bodies]]
-name = "b"
-velocity = [0.01, 0.0]
-[bodies.geometry.shape]
-kind = "rectangle"
-origin = [0.0, 0.0]
-size = [4.0, 4.0]
-[time]
-steps = 4
-[output]
-frames = 2
-[variants.a]
-""")
+    spec.write_text(block_toml("selection_probe", size=4.0, steps=4, frames=2, more="[variants.a]\n"))
     exp = resolve(str(spec), "a", {"time": {"steps": 6}})
     run_case(exp)  # an experiment only: it stands in, with a warning
     got = catalogue_runs(str(spec))

@@ -3,6 +3,11 @@ count (runner.default_threads, chosen from the load) against fixed 1 and 2 threa
 
     python benchmarks/under_load.py --competitors 1 --rounds 3 --steps 100 --repeats 3
 
+The setting ``2-spin`` is 2 threads with libgomp's own spin count (GOMP_SPINCOUNT=300000,
+its default when nothing sets it) instead of the 1000 that ``import sphbench`` sets: the
+behaviour of numba's OpenMP layer before that setting, for comparison; ``2-spin10k`` and
+``2-passive`` (OMP_WAIT_POLICY=passive: no spin) are the alternatives.
+
 Starts ``--competitors`` busy-loop processes, then runs ``sphbench bench CASE --json`` once
 per thread setting per round, the settings interleaved so that a change of the machine's
 other load hits each alike, and prints each setting's median particle-steps/s with the
@@ -18,7 +23,11 @@ import subprocess
 import sys
 import tempfile
 
-SETTINGS = {"default": [], "1": ["--threads", "1"], "2": ["--threads", "2"]}
+# name -> (bench arguments, environment)
+SETTINGS = {"default": ([], {}), "1": (["--threads", "1"], {}), "2": (["--threads", "2"], {}),
+            "2-spin": (["--threads", "2"], {"GOMP_SPINCOUNT": "300000"}),
+            "2-spin10k": (["--threads", "2"], {"GOMP_SPINCOUNT": "10000"}),
+            "2-passive": (["--threads", "2"], {"OMP_WAIT_POLICY": "passive"})}
 
 
 def loadavg() -> str:
@@ -36,7 +45,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--settings", default="default,1,2", help="comma-separated of: " + ", ".join(SETTINGS))
+    ap.add_argument("--settings", default="default,1,2,2-spin", help="comma-separated of: " + ", ".join(SETTINGS))
     a = ap.parse_args()
     settings = a.settings.split(",")
     busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(a.competitors)]
@@ -47,9 +56,10 @@ def main() -> None:
         for r in range(a.rounds):
             for s in settings:
                 before = loadavg()
+                args, more = SETTINGS[s]
                 out = subprocess.run([sys.executable, "-m", "sphbench.cli", "bench", a.case, "--json", "--steps",
-                                      str(a.steps), "--repeats", str(a.repeats), *SETTINGS[s]],
-                                     env=env, capture_output=True, text=True, check=True)
+                                      str(a.steps), "--repeats", str(a.repeats), *args],
+                                     env={**env, **more}, capture_output=True, text=True, check=True)
                 res = json.loads(out.stdout)
                 rates[s].append(res["particle_steps_per_second"])
                 threads[s].append(res["threads"])

@@ -75,12 +75,14 @@ def cases_for(name: str, variant: str | None, overrides: dict | None) -> list[Ca
 def default_threads() -> int:
     """The cores this process may use that no other process is busy on, at least 1.
 
-    Every parallel region of the step waits for its slowest thread, so a thread that
-    shares a core with another busy process stalls every region for a scheduler time
-    slice: on a busy 2-core machine 2 threads ran plate_hole 8 times slower than 1
-    (benchmarks/README.md, "under_load.py"). The busy cores are the processes the kernel
-    counts as runnable (/proc/loadavg), less this one, as the median of five readings
-    20 ms apart, taken once at start; results do not depend on the thread count."""
+    Every parallel region of the step waits for its slowest thread, and a thread that
+    shares a core with another busy process runs at its share of that core; the cores
+    no one else uses are the ones a run can count on. (With libgomp's default spin
+    count a waiting thread also took the other's time slice and 2 threads ran 10 to 20
+    times slower than 1; ``import sphbench`` shortens the spin, see sphbench/__init__.py
+    and benchmarks/README.md, "under_load.py".) The busy cores are the processes the
+    kernel counts as runnable (/proc/loadavg), less this one, as the median of five
+    readings 20 ms apart, taken once at start; results do not depend on the thread count."""
     import numba
 
     try:

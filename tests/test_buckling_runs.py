@@ -3,6 +3,7 @@ small struts with a fast ramp (10 lateral periods to the Euler load, which reads
 critical loads up to ~15% high, see the rate check); the slow form checks that the
 sweep's 20-period ramp is quasi-static on an Appendix strut."""
 import json
+import math
 
 import numpy as np
 import pytest
@@ -16,8 +17,8 @@ from sphbench.report import report_case
 from sphbench.sweep import _nest
 
 
-def _run(L, end, periods=10.0, frames=200):
-    case = resolve("buckling", overrides=_nest(A.point_overrides(L, end, periods=periods, frames=frames)))
+def _run(L, end, periods=10.0, frames=200, variant=None):
+    case = resolve("buckling", variant, overrides=_nest(A.point_overrides(L, end, periods=periods, frames=frames)))
     res = Simulation(case).run(None)
     assert res.status == "complete"
     return res.dataset
@@ -64,6 +65,36 @@ def test_report_end_to_end(small_struts, tmp_path, monkeypatch):
     # k fitted through both points: each within 20% of it
     assert out["critical_load_error_fitted"] < 0.2 < out["critical_load_error_raw"]
     assert pdf.stat().st_size > 10_000
+
+
+def test_recommended_scheme_strut_in_the_report(small_struts, tmp_path, monkeypatch):
+    """The buckling variant ``quadratic`` (total form, quadratic fit with cell quadrature)
+    on the small fixed-free strut: the report keeps the thesis scheme's keys from the
+    thesis runs and gives the recommended scheme's under recommended_scheme. Its critical
+    load is well above the thesis scheme's: its bending test gives (t_eff / t)^2 = 0.89
+    with the bending length L + 1.5 (docs/BENDING.md), 0.79 with L, and the 10-period ramp
+    reads up to 15% high."""
+    from sphbench.report import buckling
+    from sphbench.runs import case_of
+
+    q = _run(24, "fixed-free", variant="quadratic")
+    rq = B.analyse(q)
+    assert rq["scheme"] == "quadratic_cell" and rq["rule_converged"]
+    rt = B.analyse(small_struts["fixed-free"])
+    assert rt["scheme"] == "thesis"
+    assert 0.75 < rq["P_cr_over_euler"] < 1.0 and rq["P_cr_over_euler"] > 1.3 * rt["P_cr_over_euler"]
+    runs = dict(small_struts, quadratic=q)
+    for key, ds in runs.items():
+        store.write(ds, store.run_dir("buckling", f"test-{key}") / "run.nc")
+    monkeypatch.setattr(buckling, "specified_cases", lambda name, sweeps=True: [case_of(ds) for ds in runs.values()])
+    out = json.loads(report_case("buckling", tmp_path / "reports")[1].read_text())
+    # the thesis keys hold the two thesis struts only
+    assert sorted(p["P_cr_over_euler"] for p in out["points"]) == pytest.approx(
+        sorted(B.analyse(ds)["P_cr_over_euler"] for ds in small_struts.values()))
+    rec = out["recommended_scheme"]
+    assert rec["scheme"] == "quadratic_cell" and rec["points_run"] == ["ff_L24"]
+    assert rec["t_eff_ratio_per_point"]["ff_L24"] == pytest.approx(math.sqrt(rq["P_cr_over_euler"]))
+    assert rec["critical_load_error_raw"] == pytest.approx(abs(rq["P_cr_over_euler"] - 1))
 
 
 @pytest.mark.slow

@@ -199,6 +199,7 @@ def split_warnings(case: Case, x: np.ndarray, v: np.ndarray, group: np.ndarray) 
     names = [b.name for b in case.bodies]
     declared = {frozenset(it.bodies) for it in case.interactions}
     reach = TOUCH * case.spacing
+    trees: dict = {}
     out = []
     for a in range(len(names)):
         for b in range(a + 1, len(names)):
@@ -215,7 +216,9 @@ def split_warnings(case: Case, x: np.ndarray, v: np.ndarray, group: np.ndarray) 
                 if not split:
                     continue
             ia, ib = np.flatnonzero(group == a), np.flatnonzero(group == b)
-            dist, j = cKDTree(x[ib]).query(x[ia], distance_upper_bound=reach)
+            if b not in trees:
+                trees[b] = cKDTree(x[ib])
+            dist, j = trees[b].query(x[ia], distance_upper_bound=reach)
             close = np.flatnonzero(dist < reach)
             if not len(close):
                 continue

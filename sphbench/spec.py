@@ -473,9 +473,15 @@ Condition = Annotated[
 class Viscosity(Strict):
     alpha: float = Field(1.0, ge=0)
     beta: float = Field(0.0, ge=0)
-    switch: Literal["none", "balsara"] = Field(
-        "none", description="balsara: Pi_ab scaled by the pair mean of |div v| / (|div v| + |curl v| "
+    # None (not written into the resolved spec): no switch
+    switch: Optional[Literal["balsara"]] = Field(
+        None, description="balsara: Pi_ab scaled by the pair mean of |div v| / (|div v| + |curl v| "
         "+ 1e-4 c / h), so compression keeps it and rotation and bending shed it (docs/PHYSICS.md 2.4)")
+
+    @field_validator("switch", mode="before")
+    @classmethod
+    def _no_switch(cls, v):
+        return None if v == "none" else v  # "none" is the unset default
 
 
 class XSPH(Strict):
@@ -485,10 +491,16 @@ class XSPH(Strict):
 class ArtificialStress(Strict):
     n: float = Field(6.0, gt=0)
     eps: float = Field(0.3, ge=0)
-    pairs: Literal["relative", "closer", "all"] = Field(
-        "all", description="relative: f_ab^n - f0_ab^n, f0 of the pair's initial distance; closer: "
-        "max(f_ab^n - 1, 0), pairs closer than the spacing; all: f_ab^n on every pair (Gray et al. "
+    # None (not written into the resolved spec): f_ab^n on every pair (Gray et al. 2001)
+    pairs: Optional[Literal["relative", "closer"]] = Field(
+        None, description="relative: f_ab^n - f0_ab^n, f0 of the pair's initial distance; closer: "
+        "max(f_ab^n - 1, 0), pairs closer than the spacing; unset: f_ab^n on every pair (Gray et al. "
         "2001) (docs/PHYSICS.md 2.6)")
+
+    @field_validator("pairs", mode="before")
+    @classmethod
+    def _all_pairs(cls, v):
+        return None if v == "all" else v  # "all" is the unset default
 
 
 class Plasticity(Strict):

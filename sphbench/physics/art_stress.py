@@ -3,9 +3,87 @@
     R'_a = -eps sigma'_a / rho_a^2 for tensile principal stresses, else 0,
 rotated back; the momentum pair term gains f_ab^n (R_a + R_b) with
 f_ab = W(r_ab) / W(dx)."""
+import hashlib
+import math
 from dataclasses import dataclass
+from pathlib import Path
+
+from numba import njit
 
 from .base import Term
+
+# the source hash in the generated import line renames the generated module when this
+# file changes (numba's cache of the generated step does not see the functions it calls)
+_SOURCE_HASH = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
+JACOBI_SWEEPS = 30  # a 3 x 3 symmetric matrix is diagonal to round-off after 4 or 5
+
+
+@njit(cache=True, inline="always")
+def _jrot(app, aqq, apq, arp, arq):
+    """One Jacobi rotation zeroing a_pq of a symmetric 3 x 3 matrix (r the third
+    index): the new a_pp, a_qq, a_rp, a_rq and the rotation's s and tau = s / (1 + c)."""
+    theta = (aqq - app) / (2.0 * apq)
+    t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+    if theta < 0.0:
+        t = -t
+    c = 1.0 / math.sqrt(t * t + 1.0)
+    s = t * c
+    tau = s / (1.0 + c)
+    return (app - t * apq, aqq + t * apq, arp - s * (arq + tau * arp), arq + s * (arp - tau * arq), s, tau)
+
+
+@njit(cache=True, inline="always")
+def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
+    """scale times the tensile part of the symmetric stress s (its positive principal
+    stresses on their directions, the rest 0), as (r00, r01, r02, r11, r12, r22). By
+    cyclic Jacobi rotations (eigenvalues to round-off, without the allocations and the
+    library call of numpy.linalg.eigh in a particle loop). When Gershgorin's discs lie
+    on one side of 0 no rotation is needed: all principal stresses <= 0 give 0, all
+    >= 0 give scale s."""
+    a0 = abs(s01)
+    a1 = abs(s02)
+    a2 = abs(s12)
+    if s00 + a0 + a1 <= 0.0 and s11 + a0 + a2 <= 0.0 and s22 + a1 + a2 <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if s00 - a0 - a1 >= 0.0 and s11 - a0 - a2 >= 0.0 and s22 - a1 - a2 >= 0.0:
+        return scale * s00, scale * s01, scale * s02, scale * s11, scale * s12, scale * s22
+    d0, d1, d2 = s00, s11, s22
+    o01, o02, o12 = s01, s02, s12
+    v00, v01, v02 = 1.0, 0.0, 0.0
+    v10, v11, v12 = 0.0, 1.0, 0.0
+    v20, v21, v22 = 0.0, 0.0, 1.0
+    for _ in range(JACOBI_SWEEPS):
+        big = abs(d0) + abs(d1) + abs(d2)
+        tiny = 1e-18 * big
+        if abs(o01) <= tiny and abs(o02) <= tiny and abs(o12) <= tiny:
+            break
+        if abs(o01) > tiny:  # p 0, q 1, r 2
+            d0, d1, o02, o12, s, tau = _jrot(d0, d1, o01, o02, o12)
+            o01 = 0.0
+            v00, v01 = v00 - s * (v01 + tau * v00), v01 + s * (v00 - tau * v01)
+            v10, v11 = v10 - s * (v11 + tau * v10), v11 + s * (v10 - tau * v11)
+            v20, v21 = v20 - s * (v21 + tau * v20), v21 + s * (v20 - tau * v21)
+        if abs(o02) > tiny:  # p 0, q 2, r 1
+            d0, d2, o01, o12, s, tau = _jrot(d0, d2, o02, o01, o12)
+            o02 = 0.0
+            v00, v02 = v00 - s * (v02 + tau * v00), v02 + s * (v00 - tau * v02)
+            v10, v12 = v10 - s * (v12 + tau * v10), v12 + s * (v10 - tau * v12)
+            v20, v22 = v20 - s * (v22 + tau * v20), v22 + s * (v20 - tau * v22)
+        if abs(o12) > tiny:  # p 1, q 2, r 0
+            d1, d2, o01, o02, s, tau = _jrot(d1, d2, o12, o01, o02)
+            o12 = 0.0
+            v01, v02 = v01 - s * (v02 + tau * v01), v02 + s * (v01 - tau * v02)
+            v11, v12 = v11 - s * (v12 + tau * v11), v12 + s * (v11 - tau * v12)
+            v21, v22 = v21 - s * (v22 + tau * v21), v22 + s * (v21 - tau * v22)
+    e0 = scale * d0 if d0 > 0.0 else 0.0  # column k of v is the direction of d_k
+    e1 = scale * d1 if d1 > 0.0 else 0.0
+    e2 = scale * d2 if d2 > 0.0 else 0.0
+    return (e0 * v00 * v00 + e1 * v01 * v01 + e2 * v02 * v02,
+            e0 * v00 * v10 + e1 * v01 * v11 + e2 * v02 * v12,
+            e0 * v00 * v20 + e1 * v01 * v21 + e2 * v02 * v22,
+            e0 * v10 * v10 + e1 * v11 * v11 + e2 * v12 * v12,
+            e0 * v10 * v20 + e1 * v11 * v21 + e2 * v12 * v22,
+            e0 * v20 * v20 + e1 * v21 * v21 + e2 * v22 * v22)
 
 
 @dataclass
@@ -13,6 +91,14 @@ class ArtificialStress(Term):
     # a whole-number exponent n (4 and 6 in the literature), written into the code as
     # multiplications; 0: n is a run-time parameter P_n
     integer_n: int = 0
+    # True: only pairs closer than the spacing, with max(f^n - 1, 0) (pairs = "closer")
+    closer: bool = False
+    # the kernel's shape function as a select expression of q0 (pairs = "relative"):
+    # f^n - f0^n, f0 = W(r0) / W(dx) of the pair's initial distance r0
+    shape0: str = ""
+
+    def scene_arrays(self, scene):
+        return {"X0": scene.x.copy()} if self.shape0 else {}
 
     def update_sigma(self, ctx):
         d = ctx.dim
@@ -40,19 +126,17 @@ R[i, 0, 0] = cc * r1 + ss * r2_
 R[i, 1, 1] = ss * r1 + cc * r2_
 R[i, 0, 1] = cs_ * (r1 - r2_)
 R[i, 1, 0] = R[i, 0, 1]"""
-        return """sm = np.empty((3, 3))
-sm[0, 0] = s00; sm[0, 1] = s01; sm[0, 2] = s02
-sm[1, 0] = s01; sm[1, 1] = s11; sm[1, 2] = s12
-sm[2, 0] = s02; sm[2, 1] = s12; sm[2, 2] = s22
-ev, vec = np.linalg.eigh(sm)
-for p in range(3):
-    ev[p] = -P_eps * ev[p] * irho2 if ev[p] > 0.0 else 0.0
-for a in range(3):
-    for b in range(3):
-        acc_r = 0.0
-        for p in range(3):
-            acc_r += vec[a, p] * ev[p] * vec[b, p]
-        R[i, a, b] = acc_r"""
+        # principal frame by Jacobi rotations (tensile_part3)
+        return """r00, r01, r02, r11, r12, r22 = tensile_part3(s00, s01, s02, s11, s12, s22, -P_eps * irho2)
+R[i, 0, 0] = r00
+R[i, 0, 1] = r01
+R[i, 0, 2] = r02
+R[i, 1, 0] = r01
+R[i, 1, 1] = r11
+R[i, 1, 2] = r12
+R[i, 2, 0] = r02
+R[i, 2, 1] = r12
+R[i, 2, 2] = r22"""
 
     def pass2_pair(self, ctx):
         d = ctx.dim
@@ -62,12 +146,33 @@ for a in range(3):
             lines = ["fq = fw * P_inv_wdx"] + _power_lines("fq", self.integer_n, "fn")
         else:
             lines = ["fn = (fw * P_inv_wdx) ** P_n"]
+        if self.closer:
+            # f > 1 only for a pair closer than the spacing; at the spacing the term and
+            # its response to the pair's strain vanish (docs/PHYSICS.md 2.6)
+            lines.append("fn = max(fn - 1.0, 0.0)")
+        if self.shape0:
+            # minus the same factor at the pair's initial distance: zero, with its
+            # response to the stress, for a pair at its initial distance (docs/PHYSICS.md 2.6)
+            r0 = " + ".join(f"(X0[j, {a}] - X0[i, {a}]) * (X0[j, {a}] - X0[i, {a}])" for a in range(d))
+            lines.append(f"q0 = math.sqrt({r0}) / h")
+            lines.append(f"f0 = ({self.shape0}) * P_inv_wdx")
+            if self.integer_n:
+                lines += _power_lines("f0", self.integer_n, "f0n")
+            else:
+                lines.append("f0n = f0 ** P_n")
+            lines.append("fn = fn - f0n")
         for a in range(d):
             for b in range(d):
                 if ctx.symmetric_pair_tensor and b < a:
                     continue  # R is symmetric: the stack mirrors t{a}{b}
                 lines.append(f"t{a}{b} += fn * (R[i, {a}, {b}] + R[j, {a}, {b}])")
         return "\n".join(lines)
+
+
+# each kernel's shape function f(q0) as one select expression (kernels.PAIR_SHAPE_FUNCTIONS)
+SHAPE0 = {"cubic_spline": "(1.0 - 1.5 * q0 * q0 + 0.75 * q0 * q0 * q0) if q0 < 1.0 "
+                          "else 0.25 * max(2.0 - q0, 0.0) ** 3",
+          "wendland_c2": "max(1.0 - 0.5 * q0, 0.0) ** 4 * (2.0 * q0 + 1.0)"}
 
 
 def _power_lines(x: str, n: int, out: str) -> list[str]:
@@ -102,4 +207,9 @@ def build(case):
     integer_n = int(s.n) if float(s.n).is_integer() else 0
     values = {} if integer_n else {"n": s.n}
     values.update({"eps": s.eps, "inv_wdx": 1.0 / fw_dx})
-    return ArtificialStress("artificial_stress", values, arrays=("R",), needs_w=True, integer_n=integer_n)
+    imports = (f"from sphbench.physics.art_stress import tensile_part3  # art_stress.py {_SOURCE_HASH}"
+               if case.dimension == 3 else "")
+    arrays = ("R", "X0") if s.pairs == "relative" else ("R",)
+    return ArtificialStress("artificial_stress", values, arrays=arrays, needs_w=True, integer_n=integer_n,
+                            imports=imports, closer=s.pairs == "closer",
+                            shape0=SHAPE0[case.kernel.kind] if s.pairs == "relative" else "")

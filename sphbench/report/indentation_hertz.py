@@ -9,20 +9,29 @@ with Hertz through the contact half-width measured at the same displacement.
 Measures (``indentation.json``: ``round_indenter_error`` and the object ``round_indenter``):
     load, depth          as the indentation report: force_<indenter>_y, and the indenter's displacement from its
                          condition's schedule
-    contact half-width   per stored frame: the block particles within 1.05 spacings of an indenter particle touch
-                         it; a = (x_max - x_min) / 2 + dx / 2 (the indentation report's rule)
+    contact forces       per stored frame, the penalty force on each indenter particle from the block particles
+                         under it, k w max(R_contact - (y_i - y_j), 0) with the hat weight w = 1 - |x_i - x_j| / dx
+                         over the block particles j within one spacing across and R_contact below (the contact law
+                         with the block's normals taken vertical: the slope is small where the indenter touches);
+                         their sum is checked against the load (``contact_force_sum_over_load``)
+    contact half-width   from the second moment of those forces about the axis, a = 2 sqrt(sum F x^2 / sum F),
+                         which is Hertz's half-width for Hertz's pressure p0 sqrt(1 - x^2 / a^2) (<x^2> = a^2 / 4);
+                         the particles' touching rule of the indentation report counts whole spacings (a moves
+                         in steps of dx / 2: 0.5, 1.5, 2.5 on this case) and so is no measure of a of 1 to 3
     round_indenter_error relative RMS of the load against Hertz's at the measured half-width,
                          sqrt(mean (P - P_H(a))^2) / sqrt(mean P_H(a)^2), over the stored frames of the loading
                          branch with a contact (P the 1%-smoothed load at the frame's time)
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..physics.schedule import displacement
 from ..reference.analytic import hertz_cylinder_half_width
 from ..runs import case_of
-from .indentation_analysis import CONTACT_DISTANCE, smooth
+from .indentation_analysis import smooth
 
 
 def hertz_line_load(a, R, E_star):
@@ -53,13 +62,24 @@ def analyse(ds) -> dict:
     t = ds.time.values
     pos = ds.position.values
     fd = -displacement(sched, vy, t)
+    it = next(i for i in case.interactions if set(i.bodies) == {blk_name, cond.body})
+    Ea, Eb = case.body(blk_name).material.E, case.body(cond.body).material.E
+    k = it.stiffness * 2.0 * Ea * Eb / (Ea + Eb)
+    x_axis = float(pos[0, ind][np.argmin(pos[0, ind, 1]), 0])
     a = np.zeros(len(t))
+    fsum = np.zeros(len(t))
     for f in range(len(t)):
-        dmin, _ = cKDTree(pos[f, ind]).query(pos[f, blk])
-        touch = dmin < CONTACT_DISTANCE * sp
-        if touch.any():
-            xb = pos[f, blk, 0][touch]
-            a[f] = 0.5 * (xb.max() - xb.min()) + 0.5 * sp
+        xi, xb = pos[f, ind], pos[f, blk]
+        tree = cKDTree(xb)
+        F = np.zeros(len(xi))
+        for i, nb in enumerate(tree.query_ball_point(xi, math.hypot(sp, it.R_contact))):
+            for j in nb:
+                dxa, dya = abs(xi[i, 0] - xb[j, 0]), xi[i, 1] - xb[j, 1]
+                if dxa < sp and 0.0 < dya < it.R_contact:
+                    F[i] += k * (1.0 - dxa / sp) * (it.R_contact - dya)
+        fsum[f] = F.sum()
+        if fsum[f] > 0:
+            a[f] = 2.0 * math.sqrt(np.sum(F * (xi[:, 0] - x_axis) ** 2) / fsum[f])
     P = np.interp(t, ts, ls)
     mat = case.body(blk_name).material
     E_star = mat.E / (1.0 - mat.nu ** 2)
@@ -75,6 +95,8 @@ def analyse(ds) -> dict:
         "hertz_load_at_that_width": float(ph[fpk]),
         "hertz_half_width_at_that_load": float(hertz_cylinder_half_width(max(P[fpk], 0.0), R, E_star)),
         "frames_compared": int(loading.sum()),
+        "contact_force_sum_over_load": float(np.median(fsum[loading] / np.where(P[loading] > 0, P[loading], np.nan)))
+        if loading.any() else None,
         "steps": int(ds.attrs["steps"]), "wall_seconds": float(ds.attrs["wall_seconds"]),
         "error": err, "_curve": (depth, load, ls, turn), "_frames": (fd, a, P, ph, loading),
     }

@@ -413,10 +413,11 @@ class Simulation:
         if self._cross is None:
             return
         mask, count0, limit = self._cross
-        start, idx = neighbours.build(self.state.x, self.scene.body, mask, 2.0 * self.scene.h)
-        gain = np.diff(start) - count0
+        # the counts alone (no list) at every rebuild; the list only for a report
+        gain = neighbours.counts(self.state.x, self.scene.body, mask, 2.0 * self.scene.h) - count0
         i = int(np.argmax(gain))
         if gain[i] > limit:
+            start, idx = neighbours.build(self.state.x, self.scene.body, mask, 2.0 * self.scene.h)
             sc = self.scene
             js = idx[start[i]:start[i + 1]]
             other = np.bincount(sc.body[js], minlength=len(sc.body_names))

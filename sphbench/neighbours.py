@@ -7,6 +7,13 @@ The order within a row is fixed (cell by cell, particles in index order) so the
 list, and everything computed from it in gather form, does not depend on the
 number of threads. Lists are built with cutoff = support + skin and reused until
 some particle has moved more than skin / 2 (:func:`max_displacement`).
+
+Bodies that the mask never pairs, directly or through others, form separate
+components (the 165 columns of the tbc case, which meet only by contact): each
+component gets a grid of its own over its bounding cells, so a particle's candidates
+are its own component's particles only. The grids are the one global grid cut into
+boxes (the same cells, numbered within each box in the same order), so the rows are
+the same, entry for entry, as those of one grid over all particles.
 """
 from __future__ import annotations
 
@@ -33,6 +40,40 @@ def _cells(x, cell):
             s = s * dims[a] + c
         lin[i] = s
     return ci, lin, dims
+
+
+@njit(cache=True)
+def _boxes(ci, comp, ncomp):
+    """Each component's box of the global cells: ci made relative to the box's lowest
+    cell (in place), the box's size cdims[c] and first cell number cbase[c], and each
+    particle's cell number in the boxes (the last axis fastest within a box, boxes one
+    after the other), with the number of cells in all boxes."""
+    n, d = ci.shape
+    cmin = np.full((ncomp, d), np.iinfo(np.int64).max, np.int64)
+    cmax = np.full((ncomp, d), -1, np.int64)
+    for i in range(n):
+        c = comp[i]
+        for a in range(d):
+            cmin[c, a] = min(cmin[c, a], ci[i, a])
+            cmax[c, a] = max(cmax[c, a], ci[i, a])
+    cdims = np.ones((ncomp, d), np.int64)
+    cbase = np.zeros(ncomp + 1, np.int64)
+    for c in range(ncomp):
+        size = 1
+        if cmax[c, 0] >= 0:  # a component with particles
+            for a in range(d):
+                cdims[c, a] = cmax[c, a] - cmin[c, a] + 1
+                size *= cdims[c, a]
+        cbase[c + 1] = cbase[c] + size
+    lin = np.empty(n, np.int64)
+    for i in range(n):
+        c = comp[i]
+        s = 0
+        for a in range(d):
+            ci[i, a] -= cmin[c, a]
+            s = s * cdims[c, a] + ci[i, a]
+        lin[i] = cbase[c] + s
+    return cdims, cbase, lin, cbase[ncomp]
 
 
 @njit(cache=True)
@@ -79,9 +120,10 @@ def _first_at_least(a, v):
 
 
 @njit(cache=True, inline="always")
-def _run(i, o0, o1, ci, dims, cstart, slin):
+def _run(i, o0, o1, ci, comp, cdims, cbase, cstart, slin):
     """Candidates of particle i in the run at cell offsets (o0, o1) along the axes
-    before the last (those there are): cell-sorted positions [p0, p1).
+    before the last (those there are): cell-sorted positions [p0, p1). ci: the cells
+    in i's component's box (:func:`_boxes`), of size cdims[comp[i]].
 
     Cells have half the cutoff, so the candidates lie within 2 cells along each axis.
     Cells are numbered with the last axis fastest, so the 5 cells along it around a
@@ -93,28 +135,29 @@ def _run(i, o0, o1, ci, dims, cstart, slin):
     the particles' sorted cell numbers ``slin``. Runs come in increasing position, so a
     row, written run by run, is sorted by cell-sorted position (``_finalize`` uses it)."""
     last = ci.shape[1] - 1
+    g = comp[i]
     cl = ci[i, last]
     lo = max(cl - 2, 0)
-    hi = min(cl + 2, dims[last] - 1)
+    hi = min(cl + 2, cdims[g, last] - 1)
     lin = 0
     if last >= 1:
         c = ci[i, 0] + o0
-        if c < 0 or c >= dims[0]:
+        if c < 0 or c >= cdims[g, 0]:
             return 0, 0
         lin = c
     if last >= 2:
         c = ci[i, 1] + o1
-        if c < 0 or c >= dims[1]:
+        if c < 0 or c >= cdims[g, 1]:
             return 0, 0
-        lin = lin * dims[1] + c
-    base = lin * dims[last]
+        lin = lin * cdims[g, 1] + c
+    base = cbase[g] + lin * cdims[g, last]
     if cstart.shape[0] > 0:
         return cstart[base + lo], cstart[base + hi + 1]
     return _first_at_least(slin, base + lo), _first_at_least(slin, base + hi + 1)
 
 
 @njit(parallel=True, cache=True)
-def _capacity(ci, dims, cstart, slin, cap):
+def _capacity(ci, comp, cdims, cbase, cstart, slin, cap):
     """cap[i + 1]: the number of candidates of particle i (the length of its runs)."""
     n, d = ci.shape
     nrun = 5 ** (d - 1)
@@ -122,13 +165,14 @@ def _capacity(ci, dims, cstart, slin, cap):
         c = 0
         for k in range(nrun):
             # run offsets along the axes before the last (constant divisors: no division)
-            p0, p1 = _run(i, (k // 5 if d == 3 else k) - 2, k % 5 - 2, ci, dims, cstart, slin)
+            p0, p1 = _run(i, (k // 5 if d == 3 else k) - 2, k % 5 - 2, ci, comp, cdims, cbase, cstart, slin)
             c += p1 - p0
         cap[i + 1] = c
 
 
 @njit(parallel=True, cache=True)
-def _scan(x, xs, bs, body, mask, all_allowed, cutoff, ci, dims, cstart, slin, rank, soff, scratch, cnt, low):
+def _scan(x, xs, bs, body, mask, all_allowed, cutoff, ci, comp, cdims, cbase, cstart, slin, rank, soff, scratch, cnt,
+          low):
     """One pass over the candidates: the neighbours of particle i, as cell-sorted
     positions p, into scratch[soff[i]:], in increasing p; cnt[i] of them, low[i] of them
     below i's own position rank[i].
@@ -149,7 +193,7 @@ def _scan(x, xs, bs, body, mask, all_allowed, cutoff, ci, dims, cstart, slin, ra
         xi1 = x[i, 1] if d > 1 else 0.0
         xi2 = x[i, 2] if d > 2 else 0.0
         for k in range(nrun):
-            p0, p1 = _run(i, (k // 5 if d == 3 else k) - 2, k % 5 - 2, ci, dims, cstart, slin)
+            p0, p1 = _run(i, (k // 5 if d == 3 else k) - 2, k % 5 - 2, ci, comp, cdims, cbase, cstart, slin)
             if d == 2 and all_allowed:  # the common case, without the third component and the mask
                 for p in range(np.uint64(p0), np.uint64(p1)):
                     t0 = xi0 - xs[p, 0]
@@ -171,6 +215,32 @@ def _scan(x, xs, bs, body, mask, all_allowed, cutoff, ci, dims, cstart, slin, ra
                 below += keep & (p < own)
         cnt[i + 1] = c
         low[i] = below
+
+
+@njit(parallel=True, cache=True)
+def _count(x, xs, bs, body, mask, all_allowed, cutoff, ci, comp, cdims, cbase, cstart, slin, rank, cnt):
+    """cnt[i]: the number of neighbours of particle i (the rows' lengths of _scan)."""
+    n, d = x.shape
+    rc2 = cutoff * cutoff
+    nrun = 5 ** (d - 1)
+    for i in prange(n):
+        c = 0
+        own = rank[i]
+        bi = body[i]
+        xi0 = x[i, 0]
+        xi1 = x[i, 1] if d > 1 else 0.0
+        xi2 = x[i, 2] if d > 2 else 0.0
+        for k in range(nrun):
+            p0, p1 = _run(i, (k // 5 if d == 3 else k) - 2, k % 5 - 2, ci, comp, cdims, cbase, cstart, slin)
+            for p in range(p0, p1):
+                t0 = xi0 - xs[p, 0]
+                t1 = xi1 - xs[p, 1]
+                t2 = xi2 - xs[p, 2]
+                keep = (t0 * t0 + t1 * t1 + t2 * t2 < rc2) & (p != own)
+                if not all_allowed:
+                    keep = keep & mask[bi, bs[p]]
+                c += keep
+        cnt[i] = c
 
 
 @njit(parallel=True, cache=True)
@@ -201,10 +271,33 @@ def _finalize(order, rank, soff, scratch, start, low, index, mirror, split):
                 mirror[a + t] = start[i] + low[i] + before
 
 
+def _components(mask):
+    """(component of each body, whether the mask allows every pair of bodies within a
+    component): bodies are in one component when the mask pairs them, directly or
+    through others."""
+    nb = mask.shape[0]
+    if nb == 1 or mask.all():
+        return np.zeros(nb, np.int64), bool(mask.all())
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    _, lab = connected_components(csr_matrix(mask | mask.T), directed=False)
+    lab = lab.astype(np.int64)
+    same = lab[:, None] == lab[None, :]
+    return lab, bool(mask[same].all())
+
+
 def _prepare(x, body, mask, cutoff):
     n, d = x.shape
     ci, lin, dims = _cells(x, 0.5 * cutoff)
-    ncell = int(np.prod(dims.astype(np.float64)))
+    bcomp, all_within = _components(np.asarray(mask, bool))
+    comp = bcomp[body]
+    ncomp = int(bcomp.max()) + 1 if bcomp.size else 1
+    if ncomp == 1:  # one box: the global grid
+        cdims, cbase = dims[None, :].copy(), np.zeros(2, np.int64)
+        ncell = int(np.prod(dims.astype(np.float64)))
+    else:
+        cdims, cbase, lin, ncell = _boxes(ci, comp, ncomp)
     if ncell <= 16 * n + 4096:
         cstart, order = _bins(lin, ncell)
         slin = np.empty(0, np.int64)
@@ -213,7 +306,7 @@ def _prepare(x, body, mask, cutoff):
         slin = lin[order]
         cstart = np.empty(0, np.int64)
     xs, bs = _sorted(x, body, order)
-    return (x, xs, bs, body, mask, bool(mask.all()), cutoff), (ci, dims, cstart, slin), order
+    return (x, xs, bs, body, mask, all_within, cutoff), (ci, comp, cdims, cbase, cstart, slin), order
 
 
 def _room(work, name, size, dtype):
@@ -248,6 +341,18 @@ def _lists(x, body, mask, cutoff, work, split):
     mirror = _room(work, "mirror", start[-1] if split else 0, mdt)
     _finalize(order, rank, soff, scratch, start, low, index, mirror, split)
     return start, index, start[:-1] + low, mirror
+
+
+def counts(x: np.ndarray, body: np.ndarray, mask: np.ndarray, cutoff: float) -> np.ndarray:
+    """The row lengths of :func:`build` (each particle's number of allowed neighbours
+    closer than ``cutoff``), without making the list."""
+    n = x.shape[0]
+    pts, grid, order = _prepare(x, body, mask, cutoff)
+    rank = np.empty(n, np.int64)
+    rank[order] = np.arange(n)
+    cnt = np.empty(n, np.int64)
+    _count(*pts, *grid, rank, cnt)
+    return cnt
 
 
 def build(x: np.ndarray, body: np.ndarray, mask: np.ndarray, cutoff: float, work: dict | None = None):

@@ -58,7 +58,11 @@ GENERATOR_VERSION = "2"
 # sums of the diagnostics are reassociated, the default skin is "auto" (other zero-weight
 # list entries); a 3000-step plate_hole run agrees with revision 2.1 to 3e-10 of the
 # largest velocity and 3e-11 of the largest stress.
-GENERATOR_REVISION = "2.2"
+# 2.3: 3D principal stresses of the artificial stress by Jacobi rotations
+# (art_stress.tensile_part3) instead of numpy.linalg.eigh; 2D unchanged. A 300-step
+# tbc run (rebuilds every 50 steps) agrees with revision 2.2 to 5e-11 of the largest
+# velocity and 8e-12 of the largest stress.
+GENERATOR_REVISION = "2.3"
 
 
 # The pair loops are compiled with these LLVM fast-math flags: reassociation lets the

@@ -77,6 +77,34 @@ def test_split_rows_hold_the_same_pairs_and_mirror_each_other(dim, n, box):
     assert all((j, i) not in upper for i, j in upper)  # upper in one row only
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_components_keep_the_rows_of_one_grid(dim):
+    """Bodies the mask never pairs (here 0-1, 2-3 and 4 alone) get a grid each: the rows
+    are those of the one grid over all bodies with the other components' entries left
+    out, entry for entry (so sums over them are the same to the bit)."""
+    rng = np.random.default_rng(5)
+    n = 600
+    x = rng.uniform(0, 10.0, (n, dim))
+    body = rng.integers(0, 5, n)
+    mask = np.zeros((5, 5), bool)
+    for a, b in ((0, 0), (0, 1), (1, 1), (2, 2), (2, 3), (3, 3), (4, 4)):
+        mask[a, b] = mask[b, a] = True
+    start, idx, mid, mir = nb.build_split(x, body, mask, 2.1)
+    ref = nb.build_split(x, body, np.ones((5, 5), bool), 2.1)
+    comp = np.array([0, 0, 1, 1, 2])[body]
+    for i in range(n):
+        row = ref[1][ref[0][i]:ref[0][i + 1]]
+        keep = comp[row] == comp[i]
+        np.testing.assert_array_equal(idx[start[i]:start[i + 1]], row[keep])
+        # the split point: the lower part keeps its entries of the same component
+        lower = row[: ref[2][i] - ref[0][i]]
+        assert mid[i] - start[i] == np.count_nonzero(comp[lower] == comp[i])
+    for i in range(n):  # each lower entry's mirror is the pair's upper entry in the other row
+        for q in range(start[i], mid[i]):
+            j = idx[q]
+            assert mid[j] <= mir[q] < start[j + 1] and idx[mir[q]] == i
+
+
 def test_split_rows_refuse_an_asymmetric_mask():
     x = np.zeros((2, 2))
     with pytest.raises(ValueError, match="symmetric"):
@@ -99,3 +127,13 @@ def test_auto_skin_grows_only_when_the_lists_last_a_few_steps():
     fixed = Simulation(block_case(6, 6, velocity=[0.05, 0.0], steps=40, kernel={"skin": 0.3}))
     fixed.run()
     assert fixed.skin == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_counts_are_the_row_lengths(dim):
+    rng = np.random.default_rng(11)
+    x = rng.uniform(0, 8.0, (500, dim))
+    body = rng.integers(0, 3, 500)
+    mask = np.array([[0, 1, 1], [1, 0, 0], [1, 0, 1]], bool)
+    start, _ = nb.build(x, body, mask, 1.7)
+    np.testing.assert_array_equal(nb.counts(x, body, mask, 1.7), np.diff(start))

@@ -559,26 +559,22 @@ def corner_normals3(x, body, flag, nstart, nidx, h, dxs, own, own0, ref, nrm, nn
         nn[i] = got
 
 
-@njit(cache=True)
-def _frame(n, r, F):
+@njit(cache=True, inline="always")
+def _frame(n0, n1, n2, r0, r1, r2):
     """Orthonormal frame rows (n, e2, e3) of the unit n and r (e2 along r's part normal
-    to n); False when r is (nearly) along n."""
-    d = r[0] * n[0] + r[1] * n[1] + r[2] * n[2]
-    ux = r[0] - d * n[0]
-    uy = r[1] - d * n[1]
-    uz = r[2] - d * n[2]
+    to n), as (ok, its 9 entries row by row); ok False when r is (nearly) along n."""
+    d = r0 * n0 + r1 * n1 + r2 * n2
+    ux = r0 - d * n0
+    uy = r1 - d * n1
+    uz = r2 - d * n2
     s = math.sqrt(ux * ux + uy * uy + uz * uz)
     if s < 1e-6:
-        return False
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     ux /= s
     uy /= s
     uz /= s
-    F[0, 0], F[0, 1], F[0, 2] = n[0], n[1], n[2]
-    F[1, 0], F[1, 1], F[1, 2] = ux, uy, uz
-    F[2, 0] = n[1] * uz - n[2] * uy
-    F[2, 1] = n[2] * ux - n[0] * uz
-    F[2, 2] = n[0] * uy - n[1] * ux
-    return True
+    return (True, n0, n1, n2, ux, uy, uz,
+            n1 * uz - n2 * uy, n2 * ux - n0 * uz, n0 * uy - n1 * ux)
 
 
 @njit(parallel=True, cache=True)
@@ -600,23 +596,30 @@ def turn_normals3(x, flag, own, own0, ref, nrm, nn):
         j = ref[i]
         if j < 0:
             continue
-        F0 = np.empty((3, 3))
-        F1 = np.empty((3, 3))
-        r1 = np.empty(3)
-        for a in range(3):
-            r1[a] = x[j, a] - x[i, a]
-        if not _frame(own0[i, 0:3], own0[i, 3:6], F0) or not _frame(own[i], r1, F1):
+        ok0, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _frame(own0[i, 0], own0[i, 1], own0[i, 2],
+                                                                   own0[i, 3], own0[i, 4], own0[i, 5])
+        if not ok0:
+            continue
+        r0 = x[j, 0] - x[i, 0]
+        r1 = x[j, 1] - x[i, 1]
+        r2 = x[j, 2] - x[i, 2]
+        ok1, b00, b01, b02, b10, b11, b12, b20, b21, b22 = _frame(own[i, 0], own[i, 1], own[i, 2], r0, r1, r2)
+        if not ok1:
             continue
         for q in range(nn[i]):
             # v' = F1^T (F0 v)
-            c0 = F0[0, 0] * nrm[i, q, 0] + F0[0, 1] * nrm[i, q, 1] + F0[0, 2] * nrm[i, q, 2]
-            c1 = F0[1, 0] * nrm[i, q, 0] + F0[1, 1] * nrm[i, q, 1] + F0[1, 2] * nrm[i, q, 2]
-            c2 = F0[2, 0] * nrm[i, q, 0] + F0[2, 1] * nrm[i, q, 1] + F0[2, 2] * nrm[i, q, 2]
-            for a in range(3):
-                nrm[i, q, a] = F1[0, a] * c0 + F1[1, a] * c1 + F1[2, a] * c2
-        for a in range(3):
-            own0[i, a] = own[i, a]
-            own0[i, 3 + a] = r1[a]
+            c0 = a00 * nrm[i, q, 0] + a01 * nrm[i, q, 1] + a02 * nrm[i, q, 2]
+            c1 = a10 * nrm[i, q, 0] + a11 * nrm[i, q, 1] + a12 * nrm[i, q, 2]
+            c2 = a20 * nrm[i, q, 0] + a21 * nrm[i, q, 1] + a22 * nrm[i, q, 2]
+            nrm[i, q, 0] = b00 * c0 + b10 * c1 + b20 * c2
+            nrm[i, q, 1] = b01 * c0 + b11 * c1 + b21 * c2
+            nrm[i, q, 2] = b02 * c0 + b12 * c1 + b22 * c2
+        own0[i, 0] = own[i, 0]
+        own0[i, 1] = own[i, 1]
+        own0[i, 2] = own[i, 2]
+        own0[i, 3] = r0
+        own0[i, 4] = r1
+        own0[i, 5] = r2
 
 
 @njit(cache=True)
@@ -639,12 +642,29 @@ def tangents3(nx, ny, nz):
     return t1x, t1y, t1z, ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
 
 
-@njit(cache=True)
-def zone_force3(a, b, x, v, m, nrm, nn, par, dt):
+@njit(parallel=True, cache=True)
+def tangent_frames3(nrm, nn, tan):
+    """tan[i, q] = the two tangents (tangents3) of each normal nrm[i, q] in use, made
+    once per step instead of once per pair and normal."""
+    n = nn.shape[0]
+    for i in prange(n):
+        for q in range(nn[i]):
+            t1x, t1y, t1z, t2x, t2y, t2z = tangents3(nrm[i, q, 0], nrm[i, q, 1], nrm[i, q, 2])
+            tan[i, q, 0] = t1x
+            tan[i, q, 1] = t1y
+            tan[i, q, 2] = t1z
+            tan[i, q, 3] = t2x
+            tan[i, q, 4] = t2y
+            tan[i, q, 5] = t2z
+
+
+@njit(cache=True, inline="always")
+def zone_force3(a, b, x, v, m, nrm, tan, nn, par, dt):
     """Force on b from the zone of surface particle a in 3D: (fx, fy, fz, fn). The
-    zone of one normal is the cube |r.n| < R_contact, |r.t1|, |r.t2| < dx; an edge's
-    or corner's is the intersection of its normals' cubes, and the force acts along
-    the normal of least penetration. Hat weight (1 - |r.t1|/dx)(1 - |r.t2|/dx)."""
+    zone of one normal is the cube |r.n| < R_contact, |r.t1|, |r.t2| < dx (tangents
+    tan, tangent_frames3); an edge's or corner's is the intersection of its normals'
+    cubes, and the force acts along the normal of least penetration. Hat weight
+    (1 - |r.t1|/dx)(1 - |r.t2|/dx)."""
     R = par[P_R]
     dxs = par[P_DX]
     rx = x[b, 0] - x[a, 0]
@@ -660,9 +680,8 @@ def zone_force3(a, b, x, v, m, nrm, nn, par, dt):
         rp = rx * nx + ry * ny + rz * nz
         if abs(rp) >= R:
             return 0.0, 0.0, 0.0, 0.0
-        t1x, t1y, t1z, t2x, t2y, t2z = tangents3(nx, ny, nz)
-        s1 = abs(rx * t1x + ry * t1y + rz * t1z)
-        s2 = abs(rx * t2x + ry * t2y + rz * t2z)
+        s1 = abs(rx * tan[a, q, 0] + ry * tan[a, q, 1] + rz * tan[a, q, 2])
+        s2 = abs(rx * tan[a, q, 3] + ry * tan[a, q, 4] + rz * tan[a, q, 5])
         if s1 >= dxs or s2 >= dxs:
             return 0.0, 0.0, 0.0, 0.0
         if best < 0 or rp > best_rp:
@@ -704,7 +723,7 @@ def zone_force3(a, b, x, v, m, nrm, nn, par, dt):
 
 
 @njit(parallel=True, cache=True)
-def contact_forces3(x, v, m, dt, acc, grp, nrm, nn, cstart, cidx, par):
+def contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cidx, par):
     """Add the 3D contact accelerations to acc (gather form; par by group)."""
     n = x.shape[0]
     for i in prange(n):
@@ -721,12 +740,12 @@ def contact_forces3(x, v, m, dt, acc, grp, nrm, nn, cstart, cidx, par):
             if rx * rx + ry * ry + rz * rz >= R * R + 2.0 * dxs * dxs:  # beyond every zone (a skin entry)
                 continue
             if nn[i] > 0 and par[grp[i], grp[j], P_ZONES] > 0.0:
-                gx, gy, gz, gn = zone_force3(i, j, x, v, m, nrm, nn, par[grp[i], grp[j]], dt)
+                gx, gy, gz, gn = zone_force3(i, j, x, v, m, nrm, tan, nn, par[grp[i], grp[j]], dt)
                 fx -= gx
                 fy -= gy
                 fz -= gz
             if nn[j] > 0 and par[grp[j], grp[i], P_ZONES] > 0.0:
-                gx, gy, gz, gn = zone_force3(j, i, x, v, m, nrm, nn, par[grp[j], grp[i]], dt)
+                gx, gy, gz, gn = zone_force3(j, i, x, v, m, nrm, tan, nn, par[grp[j], grp[i]], dt)
                 fx += gx
                 fy += gy
                 fz += gz
@@ -736,18 +755,20 @@ def contact_forces3(x, v, m, dt, acc, grp, nrm, nn, cstart, cidx, par):
 
 
 @njit(cache=True)
-def contact_step3(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, own0, ref, nrm, nn, cstart, cidx, par):
+def contact_step3(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, own0, ref, nrm, tan, nn, cstart, cidx,
+                  par):
     """One 3D step of contact: own normals of the current positions, the normals
-    turned with them, then the forces."""
+    turned with them and their tangents, then the forces."""
     own_normals3(x, body, flag, nstart, nidx, h, own)
     turn_normals3(x, flag, own, own0, ref, nrm, nn)
-    contact_forces3(x, v, m, dt, acc, grp, nrm, nn, cstart, cidx, par)
+    tangent_frames3(nrm, nn, tan)
+    contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cidx, par)
 
 
 # ---------------------------------------------------------------- the term
 _SOURCE_HASH = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
 ARRAYS = ("c_body", "c_grp", "c_flag", "c_own", "c_nrm", "c_nn", "c_start", "c_index", "c_par")
-ARRAYS3 = ARRAYS + ("c_own0", "c_ref")
+ARRAYS3 = ARRAYS + ("c_own0", "c_ref", "c_tan")
 
 
 class Contact(Term):
@@ -774,7 +795,7 @@ class Contact(Term):
     def step(self, ctx):
         if ctx.dim == 3:
             return ("contact_step3(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_own0, "
-                    "c_ref, c_nrm, c_nn, c_start, c_index, c_par)")
+                    "c_ref, c_nrm, c_tan, c_nn, c_start, c_index, c_par)")
         return ("contact_step(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_nrm, c_nn, "
                 "c_start, c_index, c_par)")
 
@@ -795,6 +816,7 @@ class Contact(Term):
         if d == 3:
             out["c_own0"] = np.zeros((n, 6))
             out["c_ref"] = np.full(n, -1, np.int64)
+            out["c_tan"] = np.zeros((n, NORMALS3, 6))
         return out
 
     def rebuild(self, sim) -> None:

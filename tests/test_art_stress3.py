@@ -1,0 +1,45 @@
+"""The 3D principal frame of the artificial stress (art_stress.tensile_part3) against numpy's eigh."""
+import numpy as np
+import pytest
+
+from sphbench.physics.art_stress import tensile_part3
+
+
+def _reference(S, scale):
+    ev, vec = np.linalg.eigh(S)
+    ev = np.where(ev > 0.0, scale * ev, 0.0)
+    return (vec * ev) @ vec.T
+
+
+def _ours(S, scale):
+    r = tensile_part3(S[0, 0], S[0, 1], S[0, 2], S[1, 1], S[1, 2], S[2, 2], scale)
+    return np.array([[r[0], r[1], r[2]], [r[1], r[3], r[4]], [r[2], r[4], r[5]]])
+
+
+def test_tensile_part_matches_eigh_to_round_off():
+    rng = np.random.default_rng(7)
+    worst = 0.0
+    for k in range(3000):
+        Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        ev = rng.normal(size=3)
+        if k % 3 == 1:  # a double principal stress
+            ev[1] = ev[0]
+        if k % 3 == 2:  # nearly diagonal
+            Q = np.eye(3) + 1e-9 * rng.normal(size=(3, 3))
+            Q, _ = np.linalg.qr(Q)
+        S = Q @ np.diag(ev) @ Q.T
+        S = 0.5 * (S + S.T)
+        worst = max(worst, np.abs(_ours(S, -0.3) - _reference(S, -0.3)).max() / np.abs(S).max())
+    assert worst < 1e-14
+
+
+def test_tensile_part_hand_values():
+    # uniaxial tension 0.02 along (1, 1, 0)/sqrt 2, compression -0.01 along z: R = -eps 0.02 n n^T
+    n = np.array([1.0, 1.0, 0.0]) / np.sqrt(2.0)
+    S = 0.02 * np.outer(n, n) - 0.01 * np.outer([0, 0, 1.0], [0, 0, 1.0])
+    np.testing.assert_allclose(_ours(S, -0.3), -0.3 * 0.02 * np.outer(n, n), atol=1e-16)
+    # all compressive: zero; all tensile: scale times the stress itself
+    assert np.all(_ours(-np.diag([1.0, 2.0, 3.0]), -0.3) == 0.0)
+    T = np.array([[3.0, 0.5, 0.1], [0.5, 2.0, 0.2], [0.1, 0.2, 1.0]])
+    np.testing.assert_allclose(_ours(T, -0.3), -0.3 * T, rtol=1e-15)
+    assert np.all(_ours(np.zeros((3, 3)), -0.3) == 0.0)

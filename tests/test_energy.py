@@ -145,3 +145,20 @@ def test_balsara_scales_the_pair_viscosity():
     assert visc < 0  # the viscosity brakes the approach
     assert 0.5 < bal.mean() < 1.0  # a compression keeps most of it
     assert abs((acc["on"] - acc["none"]) - bal.mean() * visc) < 1e-12 * abs(visc)
+
+
+@pytest.mark.slow
+def test_undriven_plate_keeps_its_energy_with_the_catalogue_terms():
+    """The oscillating plate as the catalogue has it (total form, quadratic fit, viscosity
+    alpha 1 with the Balsara switch) at 4 particles through the thickness, 3 periods:
+    E / E0 stays within [0.975, 1.002]. Measured: 0.983 .. 1.0005, -1.1% at the end; without
+    the switch 0.963 .. 1.0001, -3.2% (outside the band). The band's width is that of the energy reading itself: the diagnostics
+    sum the strain energy of the stress, not the residual energy of the quadratic form's
+    hourglass control, so E / E0 swings by about 1.6% within a period at 4 across
+    (docs/BENDING.md, Energy)."""
+    case = load_all("oscillating_plate", None, _nest({"spacing": 0.25, "time.t_end": 3 * 568.03,
+                                                      "output.frames": 12}))[0]
+    assert case.physics.viscosity.switch == "balsara" and case.physics.viscosity.alpha == 1.0
+    ds = Simulation(case).run(None).dataset
+    E = ds.kinetic_energy.values + ds.strain_energy.values
+    assert 0.975 < E.min() / E[0] and E.max() / E[0] < 1.002

@@ -79,7 +79,8 @@ def test_sweep_file_matches_its_generator():
     assert text.strip() == rep.sweep_text().strip()
     raw = read_toml(sweep_paths()["oscillating_plate"])
     names = [p["name"] for p in raw["points"]]
-    assert len(names) == len(rep.SCHEMES) * (len(rep.RESOLUTIONS) + 1) + len(rep.ENERGY_ONLY)
+    assert len(names) == (len(rep.SCHEMES) * (len(rep.RESOLUTIONS) + 1) + len(rep.ENERGY_ONLY)
+                          + len(rep.RELATIVE) * (len(rep.RELATIVE_RESOLUTIONS) + 1))
 
 
 def test_period_from_zero_crossings():

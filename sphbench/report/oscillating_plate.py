@@ -6,9 +6,11 @@ periods at each resolution (``report.role = "period"``) and one of ten periods a
 particles through the thickness (``report.role = "energy"``), all with the case's terms
 (the thesis scheme with its XSPH and artificial stress). JSON (``reports/oscillating_plate.json``):
 ``period_ratio`` {scheme: {"4": T/T_theory, "6": .., "10": .., "20": ..}}, ``energy_drift``
-{scheme: (E_end - E_0) / E_0 of the energy run; also total_quadratic_inviscid, the
-recommended scheme without artificial viscosity}, ``energy_range`` {scheme: [min, max] of
-E / E_0 over it}, ``recommended_scheme`` (docs/BENDING.md).
+{scheme: (E_end - E_0) / E_0 of the energy run; also total_quadratic_unswitched and
+total_quadratic_inviscid, the recommended scheme without the viscosity's Balsara switch and
+without artificial viscosity, and thesis_relative, the thesis scheme with the relative
+artificial stress, whose periods are in period_ratio too}, ``energy_range`` {scheme:
+[min, max] of E / E_0 over it}, ``recommended_scheme`` (docs/BENDING.md).
 """
 from __future__ import annotations
 
@@ -27,19 +29,28 @@ ENERGY_RESOLUTION = 6
 PERIODS = 2.1  # run length of a period point, in theoretical periods
 ENERGY_PERIODS = 10.0
 RECOMMENDED = "total_quadratic"
+# the viscosity of the compared schemes: alpha 1 on every approaching pair (the base case
+# adds the Balsara switch, docs/PHYSICS.md 2.4)
+PLAIN_VISCOSITY = {"physics.viscosity": {"alpha": 1.0, "switch": "none"}}
 # the schemes compared: overrides of the catalogue case (whose base is the recommended one)
 SCHEMES = {
     "thesis": {"physics.formulation": "updated", "physics.quadratic": False, "physics.xsph": {"eps": 0.5},
-               "physics.artificial_stress": {"n": 6.0, "eps": 0.3}},
+               "physics.artificial_stress": {"n": 6.0, "eps": 0.3}, **PLAIN_VISCOSITY},
     "corrected": {"physics.formulation": "updated", "physics.quadratic": False, "physics.xsph": {"eps": 0.5},
-                  "physics.artificial_stress": {"n": 6.0, "eps": 0.3}, "physics.gradient_correction": "momentum"},
-    "total": {"physics.quadratic": False},
-    "total_hourglass": {"physics.quadratic": False, "physics.hourglass": {"alpha": 10.0}},
+                  "physics.artificial_stress": {"n": 6.0, "eps": 0.3}, "physics.gradient_correction": "momentum",
+                  **PLAIN_VISCOSITY},
+    "total": {"physics.quadratic": False, **PLAIN_VISCOSITY},
+    "total_hourglass": {"physics.quadratic": False, "physics.hourglass": {"alpha": 10.0}, **PLAIN_VISCOSITY},
     "total_quadratic": {},
 }
-# energy only: the recommended scheme without the artificial viscosity (which dissipates
-# in bending; docs/BENDING.md)
-ENERGY_ONLY = {"total_quadratic_inviscid": {"physics.viscosity": False}}
+# energy only: the recommended scheme without the Balsara switch and without the artificial
+# viscosity (which, unswitched, dissipates in bending; docs/BENDING.md)
+ENERGY_ONLY = {"total_quadratic_unswitched": PLAIN_VISCOSITY, "total_quadratic_inviscid": {"physics.viscosity": False}}
+# the thesis scheme with the artificial stress's relative pair factor (docs/PHYSICS.md 2.6):
+# period at RELATIVE_RESOLUTIONS and the energy run
+RELATIVE = {"thesis_relative": {**SCHEMES["thesis"], "physics.artificial_stress": {"n": 6.0, "eps": 0.3,
+                                                                                    "pairs": "relative"}}}
+RELATIVE_RESOLUTIONS = (6, 10)
 
 
 class Settings(BaseModel):
@@ -63,7 +74,7 @@ def point_set(scheme: str, n: int, role: str, E=1.0, nu=0.3975, rho=1.0, t=1.0, 
     periods = ENERGY_PERIODS if role == "energy" else PERIODS
     out = {"spacing": t / n, "time.t_end": round(periods * T, 1),
            "output.frames": 20 if role == "energy" else int(round(38 * periods))}
-    out.update(SCHEMES[scheme] if scheme in SCHEMES else ENERGY_ONLY[scheme])
+    out.update({**SCHEMES, **ENERGY_ONLY, **RELATIVE}[scheme])
     out.update({"report.scheme": scheme, "report.role": role, "report.particles": n})
     return out
 
@@ -72,6 +83,8 @@ def sweep_points() -> list[dict]:
     # the costly 20-particle points last
     pts = [{"name": f"{s}_n{n}", "set": point_set(s, n, "period")} for n in RESOLUTIONS[:-1] for s in SCHEMES]
     pts += [{"name": f"energy_{s}", "set": point_set(s, ENERGY_RESOLUTION, "energy")} for s in {**SCHEMES, **ENERGY_ONLY}]
+    pts += [{"name": f"{s}_n{n}", "set": point_set(s, n, "period")} for s in RELATIVE for n in RELATIVE_RESOLUTIONS]
+    pts += [{"name": f"energy_{s}", "set": point_set(s, ENERGY_RESOLUTION, "energy")} for s in RELATIVE]
     pts += [{"name": f"{s}_n{RESOLUTIONS[-1]}", "set": point_set(s, RESOLUTIONS[-1], "period")} for s in SCHEMES]
     return pts
 
@@ -139,7 +152,7 @@ def report(name: str, out_dir):
     if not runs:
         raise FileNotFoundError("no run of the sweep oscillating_plate: run `sphbench sweep oscillating_plate --jobs 1`")
     res = [analyse(ds) for _, ds in runs]
-    ratio = {s: {} for s in SCHEMES}
+    ratio = {s: {} for s in {**SCHEMES, **RELATIVE}}
     drift, erange = {}, {}
     for r in res:
         if r["role"] == "period" and r["status"] == "complete":

@@ -539,7 +539,7 @@ def sensitivity_page(g: str, sens: dict):
     a2.axvline(K_REF, color="0.6", lw=0.8)
     a2.axvline(K_OTHER, color="0.6", lw=0.8, ls=":")
     a1.set_xlabel("Weibull m (Appendix 8.5: grey)")
-    a2.set_xlabel("Weibull k, per cm^2 (reading taken 1.4e19: grey; the other, 4.1e19: dotted)")
+    a2.set_xlabel("Weibull k per cm^2 (grey: 1.4e19, taken; dotted: 4.1e19)")
     for a in (a1, a2):
         a.set_ylabel(f"final fraction with D >= {DAMAGED}")
         a.legend(fontsize=7)

@@ -46,15 +46,16 @@ def _names(fname):
     return GENERATED_ARGS[fname]
 
 
-@pytest.mark.parametrize("pairs", ["all", "relative"])
+@pytest.mark.parametrize("pairs", ["all", "relative", "closer"])
 def test_artificial_stress_pair_force_by_hand(pairs):
     """Two particles 1 apart (h 1.5, m 1, rho 1) under a uniform tension sigma_xx = s,
     R_xx = -0.3 s on both. The term's acceleration of particle 0 along x is
-    m phi(r) (R_0 + R_1) dW/dr (x_0 - x_1) / r, with phi = f^n = (W(r) / W(dx))^6 for
-    pairs = "all" and phi = f^n - f0^n (f0 of the initial distance 1) for "relative":
-    at r = 1, dW/dr = C (-3 q + 2.25 q^2) / h = -C / h (q = 2/3), so "all" gives
-    -0.6 s C / h and "relative" exactly 0; at r = 0.8 (particle 1 moved by -0.2) both
-    give 0.6 s C / h (f(0.8)^6 - [1]) |W'(0.8)| with f(0.8) = W(0.8) / W(1)."""
+    m phi(r) (R_0 + R_1) dW/dr (x_0 - x_1) / r = 0.6 s (C / h) phi(r) f'(r / h), f' the
+    shape function's derivative (f'(2/3) = -1), with phi = f^n = (W(r) / W(dx))^6 for
+    pairs = "all", phi = f^n - f0^n (f0 of the initial distance 1) for "relative" and
+    phi = max(f^n - 1, 0) for "closer". At r = 1 "all" gives -0.6 s C / h and the other
+    two exactly 0; at r = 0.8 (particle 1 moved by -0.2) f > 1 and all three repel, the
+    other two by f^6 - 1."""
     s = 1e-3
     phys = {"viscosity": False, "artificial_stress": {"n": 6, "eps": 0.3, "pairs": pairs}}
     off = {"viscosity": False}
@@ -63,12 +64,12 @@ def test_artificial_stress_pair_force_by_hand(pairs):
         a_off, _ = _accelerations(block_case(2, 1, physics=off), s, shift)
         r = x[1, 0] - x[0, 0]
         q, q0 = r / H, 1.0 / H
-        fn = (_f(q) / _f(q0)) ** 6 - (1.0 if pairs == "relative" else 0.0)
+        fn = (_f(q) / _f(q0)) ** 6 - (0.0 if pairs == "all" else 1.0)
         want = fn * 2 * (-0.3 * s) * (C2 / H) * _df(q) * (-r) / r
         got = a_on[0, 0] - a_off[0, 0]
         assert abs(got - want) <= 1e-12 * abs(s), (shift, got, want)
         np.testing.assert_allclose(a_on[:, 1], 0.0, atol=1e-18)
-        if pairs == "relative" and shift == 0.0:
+        if pairs != "all" and shift == 0.0:
             assert got == 0.0  # at the initial distance the term is exactly absent
         if shift:
             assert got < 0  # closer than the spacing: repulsion of the pair

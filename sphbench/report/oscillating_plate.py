@@ -10,7 +10,8 @@ particles through the thickness (``report.role = "energy"``), all with the case'
 total_quadratic_inviscid, the recommended scheme without the viscosity's Balsara switch and
 without artificial viscosity, and thesis_relative, the thesis scheme with the relative
 artificial stress, whose periods are in period_ratio too}, ``energy_range`` {scheme:
-[min, max] of E / E_0 over it}, ``recommended_scheme`` (docs/BENDING.md).
+[min, max] of E / E_0 over it}, ``period_energy_drift`` {scheme: {"4": (E_end - E_0) / E_0 of the period run,
+..}}, ``recommended_scheme`` (docs/BENDING.md).
 """
 from __future__ import annotations
 
@@ -153,10 +154,12 @@ def report(name: str, out_dir):
         raise FileNotFoundError("no run of the sweep oscillating_plate: run `sphbench sweep oscillating_plate --jobs 1`")
     res = [analyse(ds) for _, ds in runs]
     ratio = {s: {} for s in {**SCHEMES, **RELATIVE}}
+    pdrift = {s: {} for s in ratio}
     drift, erange = {}, {}
     for r in res:
         if r["role"] == "period" and r["status"] == "complete":
             ratio[r["scheme"]][str(r["particles"])] = r["ratio"]
+            pdrift[r["scheme"]][str(r["particles"])] = r["energy_drift"]
         elif r["role"] == "energy":
             drift[r["scheme"]] = r["energy_drift"]
             erange[r["scheme"]] = r["energy_range"]
@@ -189,6 +192,7 @@ def report(name: str, out_dir):
                     f"Energy (kinetic + strain) of the undriven plate, {ENERGY_RESOLUTION} particles through the thickness")
     out = {"case": name, "theory_period": res[0]["theory"] if res else None,
            "period_ratio": ratio, "energy_drift": drift, "energy_range": erange,
+           "period_energy_drift": pdrift,
            "recommended_scheme": RECOMMENDED,
            "runs": [{k: r[k] for k in ("scheme", "role", "particles", "status", "period", "ratio", "half_periods",
                                         "energy_drift")} for r in res]}

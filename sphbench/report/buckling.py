@@ -143,7 +143,14 @@ def report(name: str, out_dir):
         import matplotlib.pyplot as plt
 
         # the pages draw the thesis scheme's runs; the recommended scheme's are in the JSON
-        for fig in figures({k: r for k, r in res.items() if r["scheme"] == "thesis"}, summ):
+        thesis = {k: r for k, r in res.items() if r["scheme"] == "thesis"}
+        figs = figures(thesis, summ) if thesis else []
+        if not figs:
+            fig = plt.figure(figsize=(8.27, 3))
+            fig.text(0.05, 0.5, "No run of the thesis scheme: its pages are left out (the recommended\n"
+                     "scheme's figures are under recommended_scheme in the JSON).", va="center")
+            figs = [fig]
+        for fig in figs:
             pages.savefig(fig)
             plt.close(fig)
     js = write_json(out_dir / f"{name}.json", summ)

@@ -12,6 +12,11 @@ JSON keys (reports/tbc.json), lists in sweep order:
                                              the start) over the peak load
     hertz_sphere_error                       hertz_sphere: RMS of (P - P_Hertz) over the RMS of P_Hertz, loading,
                                              delta up to 1 spacing; P_Hertz = 4/3 E* sqrt(R) delta^1.5, E* = E/(1-nu^2)
+    hertz_sphere_error_block                 the same with delta the depression of the block's top particle on the
+                                             indenter's axis (the stored frames): the block's response without the
+                                             penalty's own compliance
+                                             (both of the case as written, variant base; every variant's in
+                                             hertz_sphere_error_variants, hertz_sphere_error_block_variants)
     particles, cycle_wall_seconds, cycle_particle_steps_per_second   of the tbc case's run
     runs                                     per run: peak load, load at one width, residual ratio, loop area
 Loads are the contact force on the indenter (the force_indenter_<axis> of the run, the indenter's particles'
@@ -102,6 +107,27 @@ def hertz_error(res: dict, case) -> tuple[float, np.ndarray, np.ndarray]:
     return float(np.sqrt(np.mean((P[sel] - ph) ** 2)) / np.sqrt(np.mean(ph ** 2))), d[sel], ph
 
 
+def hertz_block_error(ds, res: dict, case) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """The same comparison against the block's own approach: (relative RMS error, delta_block, P, P_Hertz) over
+    the stored frames of the loading branch with delta_block in (0, 1]. delta_block is the depression of the
+    block's top particle under the indenter's axis (the indenter's displacement less the penalty's penetration
+    there); the difference between the two errors is the contact law's own compliance."""
+    s = _settings(case)
+    names = list(ds.attrs.get("body_names", []))
+    body = ds.body.values
+    x0, pos, ft = ds.position.values[0], ds.position.values, ds.time.values
+    blk, ind = body == names.index(s.columns), body == names.index(s.indenter)
+    axis = x0[ind][np.argmin(x0[ind, -1])]
+    top = np.flatnonzero(blk)[np.argmin(np.sum((x0[blk, :-1] - axis[:-1]) ** 2, axis=1) - 1e-6 * x0[blk, -1])]
+    db = x0[top, -1] - pos[:, top, -1]
+    P = np.interp(ft, res["_t"], res["_P"])
+    sel = (ft <= res["_t"][res["_k"]]) & (db > 0) & (db <= 1.0)
+    mat = case.body(s.columns).material
+    ph = hertz_sphere_load(mat.E / (1.0 - mat.nu ** 2), s.radius, db[sel])
+    err = float(np.sqrt(np.mean((P[sel] - ph) ** 2)) / np.sqrt(np.mean(ph ** 2))) if sel.any() else float("nan")
+    return err, db[sel], P[sel], ph
+
+
 def _gap_ratio(ds) -> float:
     case = case_of(ds)
     s = _settings(case)
@@ -131,6 +157,34 @@ def _curve_page(curves, title):
     axs.grid(alpha=0.3)
     axs.legend(fontsize=7)
     fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _hertz_page(curves, hz, hzb, err, err_block):
+    """hertz_sphere: the load against the indenter's displacement and against the block's own approach, with Hertz."""
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.5))
+    for label, r in curves:
+        k = r["_k"]
+        a1.plot(r["_d"][:k + 1], r["_P"][:k + 1], lw=0.8, label=f"{label} loading")
+        a1.plot(r["_d"][k:], r["_P"][k:], lw=0.8, ls="--", label=f"{label} unloading")
+    a1.plot(hz[0], hz[1], "k:", lw=1.5, label=hz[2])
+    a1.set_xlabel("indenter displacement past first touch delta (spacings)")
+    a1.set_title(f"against the indenter: relative RMS error for delta <= 1: {err:.3f}", fontsize=8)
+    db, pb, E_star, R = hzb
+    a2.plot(db, pb, "o", ms=3, label="SPH (stored frames, loading)")
+    dd = np.linspace(0.0, 1.0, 50)
+    a2.plot(dd, hertz_sphere_load(E_star, R, dd), "k:", lw=1.5, label=hz[2])
+    a2.set_xlabel("depression of the block's top particle on the axis (spacings)")
+    a2.set_title(f"against the block's own approach: relative RMS error {err_block:.3f}", fontsize=8)
+    for ax in (a1, a2):
+        ax.set_ylabel("load P")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{curves[0][0]}: a rigid sphere (a shell of particles) into an elastic block, against Hertz",
+                 fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -217,26 +271,35 @@ def report(name: str, out_dir):
                                         if base and blk else None),
         "residual_load_ratio": base["residual_load_ratio"] if base else None,
         "hertz_sphere_error": None,
+        "hertz_sphere_error_block": None,
+        "hertz_sphere_error_variants": {},
+        "hertz_sphere_error_block_variants": {},
         "particles": base["particles"] if base else None,
         "cycle_wall_seconds": base["wall_seconds"] if base else None,
         "cycle_particle_steps_per_second": base["particle_steps_per_second"] if base else None,
     }
-    hz = None
-    if hertz:
-        v, ds = next(iter(hertz.items()))
-        err, dh, ph = hertz_error(res[f"hertz_sphere/{v}"], case_of(ds))
-        out["hertz_sphere_error"] = err
-        hz = (dh, ph, "Hertz 4/3 E* sqrt(R) delta^1.5")
+    hertz_pages = []
+    for v, ds in hertz.items():
+        case = case_of(ds)
+        r = res[f"hertz_sphere/{v}"]
+        err, dh, ph = hertz_error(r, case)
+        eb, db, pb, _ = hertz_block_error(ds, r, case)
+        r["hertz_error"], r["hertz_error_block"] = err, eb
+        mat = case.body(_settings(case).columns).material
+        hertz_pages.append((v, r, (dh, ph, "Hertz 4/3 E* sqrt(R) delta^1.5"),
+                            (db, pb, mat.E / (1.0 - mat.nu ** 2), _settings(case).radius), err, eb))
+        if v == "base":
+            out["hertz_sphere_error"], out["hertz_sphere_error_block"] = err, eb
+        out["hertz_sphere_error_variants"][v] = err
+        out["hertz_sphere_error_block_variants"][v] = eb
     out["runs"] = {k: {q: val for q, val in r.items() if not q.startswith("_")} for k, r in res.items()}
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
         save_page(pages, _curve_page([(k, r, None) for k, r in res.items() if k.startswith(("tbc/", "tbc_block/"))],
                                      "A.15 load against indenter displacement: columns (mu 0, mu 0.2) and the solid "
                                      "block (Figs 7.5a, 7.7)"))
-        if hertz:
-            save_page(pages, _curve_page([(k, r, hz) for k, r in res.items() if k.startswith("hertz_sphere/")],
-                                         f"hertz_sphere: relative RMS error against Hertz for delta <= 1: "
-                                         f"{out['hertz_sphere_error']:.3f}"))
+        for v, r, hz, hzb, err, eb in hertz_pages:
+            save_page(pages, _hertz_page([(f"hertz_sphere/{v}", r)], hz, hzb, err, eb))
         save_page(pages, _trend_page(out["gap_ratio"], out["load_at_one_width_gap"], "gap ratio w/t",
                                      "load at a depth of one column width", "Fig. 7.6: load against gap ratio (mu 0)"))
         save_page(pages, _trend_page(out["mu"], out["load_at_one_width_mu"], "mu",

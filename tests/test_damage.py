@@ -227,3 +227,36 @@ def test_max_rate_validated(kind):
     dm.update({"kappa0": K0, "kappa_c": KC} if kind == "linear_softening" else {"m": 8.5, "k": 1.4e19})
     with pytest.raises(SpecError, match=r"^test: physics\.damage\.max_rate: Input should be greater than 0$"):
         _case(dm)
+
+
+@pytest.mark.parametrize("corrected", [False, True])
+def test_damage_3d_softened_stress_and_pass2_stress(corrected):
+    """3D: uniaxial strain 0.004 gives D = 5/6; every tensile principal stress is scaled
+    by 1 - D and sr2 is sigma / rho^2 (times B with the momentum-form correction)."""
+    physics = {"damage": {"kind": "linear_softening", "kappa0": K0, "kappa_c": KC}}
+    if corrected:
+        physics["gradient_correction"] = "momentum"
+    c = validate({"name": "t", "dimension": 3,
+                  "bodies": [{"name": "b", "geometry": {"shape": {"kind": "box", "origin": [0, 0, 0], "size": [2, 2, 2]}}}],
+                  "physics": physics, "time": {"steps": 1}}, "test")
+    sim = Simulation(c)
+    sc, st = sim.scene, sim.state
+    B = np.array([[1.1, 0.05, 0.0], [0.0, 0.95, -0.02], [0.03, 0.0, 1.0]])
+    if corrected:
+        st.extra["Bc"][:] = B
+    e = np.diag([0.004, 0.0, 0.0])
+    G = sc.G[0]
+    st.S[:] = 2 * G * (e - np.trace(e) / 3 * np.eye(3))
+    st.rho[:] = sc.rho0 * (1.0 - np.trace(e))
+    st.L[:] = 0.0
+    st.drho[:] = 0.0
+    extra = [st.extra[a] for a in sc.stack.arrays]
+    sim.mod.update(0.1, sim.prm, st.L, st.drho, st.rho, sc.rho0, st.S, sc.K, sc.G, st.P, st.sig, st.sr2, st.x, st.v, sc.m,
+                   sc.cs, sim.Q, *extra)
+    D = st.extra["damage"][0]
+    assert D == pytest.approx(5.0 / 6.0, rel=1e-9)
+    und = st.S[0] - st.P[0] * np.eye(3)
+    assert np.all(np.diag(und) > 0)  # all three principal stresses tensile
+    np.testing.assert_allclose(st.sig[0], und * (1 - D), rtol=1e-9, atol=1e-15)
+    want = st.sig[0] @ (B if corrected else np.eye(3)) / st.rho[0] ** 2
+    np.testing.assert_allclose(st.sr2[0], want, rtol=1e-9, atol=1e-15)

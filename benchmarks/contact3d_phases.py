@@ -1,0 +1,95 @@
+"""CPU time of each piece of a 3D contact case's step and rebuild (the tbc scene by default).
+
+Each generated function of the step (pass 1, the stress update, pass 2 and its reverse sums),
+each piece of the contact term (own normals, turning the edge and corner normals, their tangents,
+the forces), the fused step, and the rebuild's pieces (kernel list, contact list, surface flags,
+the whole rebuild, the crossing check) are called on their own on the scene at t = 0 after one
+step, and timed with time.process_time (CPU time: on a shared machine wall times measure the
+other jobs), median of --repeats calls each. With --threads above 1, CPU time adds the threads'.
+
+    python benchmarks/contact3d_phases.py                  # tbc, one thread
+    python benchmarks/contact3d_phases.py --case tbc_large --repeats 3
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import numba
+import numpy as np
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--case", default="tbc")
+    ap.add_argument("--variant", default=None)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args()
+    numba.set_num_threads(a.threads)
+
+    from sphbench import neighbours
+    from sphbench.catalogue import resolve
+    from sphbench.integrate import Simulation
+    from sphbench.physics import contact as C
+
+    sim = Simulation(resolve(a.case, a.variant))
+    sim.rebuild()
+    diag = np.zeros((8, len(sim.diag_cols)))
+    sim.advance(1, np.inf, diag)
+    sim._check_crossing()
+    sc, st, m = sim.scene, sim.state, sim.mod
+    ex = st.extra
+    ct = next(t for t in sc.stack.terms if isinstance(t, C.Contact))
+
+    def cpu(f, reps=a.repeats):
+        ts = []
+        for _ in range(reps):
+            t0 = time.process_time()
+            f()
+            ts.append(time.process_time() - t0)
+        return 1e3 * statistics.median(ts)
+
+    dt = 0.3 * sc.h / float(sc.cs.max())
+    vals = sim.arguments(1, np.inf, None, dt=dt)
+    args = {f: sc.stack.call_args(f, vals, ex) for f in ("pass1", "update", "pass2", "integrate")}
+    ns, ni = sim.nlist
+    acc = st.acc.copy()
+    flag = ex["c_flag"].copy()
+    out = {
+        "pass1": cpu(lambda: m.pass1(*args["pass1"])),
+        "stress_update": cpu(lambda: m.update(*args["update"])),
+        "pass2": cpu(lambda: m.pass2(*args["pass2"])),
+        "pass2_reverse": cpu(lambda: m.pass2_reverse(vals["nstart"], vals["nmid"], vals["nmir"], sim.F, st.acc)),
+        "own_normals": cpu(lambda: C.own_normals3(st.x, ex["c_body"], ex["c_flag"], ns, ni, sc.h, ex["c_own"])),
+        "turn_normals": cpu(lambda: C.turn_normals3(st.x, ex["c_flag"], ex["c_own"], ex["c_own0"], ex["c_ref"],
+                                                    ex["c_nrm"], ex["c_nn"])),
+        "tangents": cpu(lambda: C.tangent_frames3(ex["c_nrm"], ex["c_nn"], ex["c_tan"])),
+        "contact_forces": cpu(lambda: C.contact_forces3(st.x, st.v, sc.m, dt, acc, ex["c_grp"], ex["c_nrm"],
+                                                        ex["c_tan"], ex["c_nn"], ex["c_start"], ex["c_index"],
+                                                        ex["c_par"])),
+        "step": cpu(lambda: sim.advance(4, np.inf, diag)) / 4,
+        "kernel_list": cpu(lambda: neighbours.build_split(st.x, sc.body, sc.kernel_mask, 2.0 * sc.h + sim.skin,
+                                                          sim._work), 3),
+        "contact_list": cpu(lambda: C.pair_list(st.x, sc.body, ct.cmask, ct.cutoff + sim.skin), 3),
+        "surface_flags": cpu(lambda: C.surface_flags3(st.x, ex["c_body"], ns, ni, 4.0 * sc.h ** 2, float(ct.full),
+                                                      flag), 3),
+        "rebuild": cpu(lambda: sim.rebuild(adapt=False), 3),
+        "crossing_check": cpu(lambda: sim._check_crossing(), 3),
+    }
+    info = {"particles": sc.n, "kernel_entries": int(len(sim.nlist[1])), "contact_entries": int(len(ex["c_index"])),
+            "threads": a.threads}
+    if a.json:
+        print(json.dumps({"ms": out, **info}))
+        return
+    print(f"{a.case}: {sc.n:,} particles, {info['kernel_entries']:,} kernel entries, "
+          f"{info['contact_entries']:,} contact entries, {a.threads} thread(s); CPU ms, median of {a.repeats}")
+    for k, v in out.items():
+        print(f"  {k:16s} {v:9.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -4,9 +4,9 @@ count (runner.default_threads, chosen from the load) against fixed 1 and 2 threa
     python benchmarks/under_load.py --competitors 1 --rounds 3 --steps 100 --repeats 3
 
 The setting ``2-spin`` is 2 threads with libgomp's own spin count (GOMP_SPINCOUNT=300000,
-its default when nothing sets it) instead of the 1000 that ``import sphbench`` sets: the
-behaviour of numba's OpenMP layer before that setting, for comparison; ``2-spin10k`` and
-``2-passive`` (OMP_WAIT_POLICY=passive: no spin) are the alternatives.
+its default when nothing sets it) instead of the passive wait (OMP_WAIT_POLICY=passive)
+that ``import sphbench`` sets: the behaviour of numba's OpenMP layer without that setting,
+for comparison; ``2-spin10k`` and ``2-spin1k`` are shorter spins.
 
 Starts ``--competitors`` busy-loop processes, then runs ``sphbench bench CASE --json`` once
 per thread setting per round, the settings interleaved so that a change of the machine's
@@ -27,7 +27,7 @@ import tempfile
 SETTINGS = {"default": ([], {}), "1": (["--threads", "1"], {}), "2": (["--threads", "2"], {}),
             "2-spin": (["--threads", "2"], {"GOMP_SPINCOUNT": "300000"}),
             "2-spin10k": (["--threads", "2"], {"GOMP_SPINCOUNT": "10000"}),
-            "2-passive": (["--threads", "2"], {"OMP_WAIT_POLICY": "passive"})}
+            "2-spin1k": (["--threads", "2"], {"GOMP_SPINCOUNT": "1000"})}
 
 
 def loadavg() -> str:

@@ -11,12 +11,12 @@ __version__ = "0.1.0"
 # numba's OpenMP threading layer (GNU libgomp) spins a thread that waits at the end of a
 # parallel region 300,000 times before it sleeps; with another process on the machine the
 # spinning takes the time slice the other thread needs, and 2 threads ran plate_hole 10 to
-# 20 times slower than 1 (benchmarks/README.md, under_load.py). 1000 spins, libgomp's own
-# count for more threads than free cores, keep 2 threads at least as fast as 1 under load.
+# 20 times slower than 1 (benchmarks/README.md, under_load.py). A passive wait (the thread
+# sleeps at once) kept 2 threads at least as fast as 1 under load in every measurement.
 # Read by libgomp when numba first starts its threads, so set here; a user's
-# GOMP_SPINCOUNT or OMP_WAIT_POLICY is kept.
+# OMP_WAIT_POLICY or GOMP_SPINCOUNT is kept.
 if "GOMP_SPINCOUNT" not in _os.environ and "OMP_WAIT_POLICY" not in _os.environ:
-    _os.environ["GOMP_SPINCOUNT"] = "1000"
+    _os.environ["OMP_WAIT_POLICY"] = "passive"
 
 __all__ = ["run", "open_run", "export_vtk", "animate_run", "SpecError", "__version__"]
 

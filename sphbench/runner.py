@@ -79,7 +79,7 @@ def default_threads() -> int:
     shares a core with another busy process runs at its share of that core; the cores
     no one else uses are the ones a run can count on. (With libgomp's default spin
     count a waiting thread also took the other's time slice and 2 threads ran 10 to 20
-    times slower than 1; ``import sphbench`` shortens the spin, see sphbench/__init__.py
+    times slower than 1; ``import sphbench`` makes it sleep at once, see sphbench/__init__.py
     and benchmarks/README.md, "under_load.py".) The busy cores are the processes the
     kernel counts as runnable (/proc/loadavg), less this one, as the median of five
     readings 20 ms apart, taken once at start; results do not depend on the thread count."""

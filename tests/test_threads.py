@@ -1,4 +1,4 @@
-"""Thread settings: the OpenMP spin count set on import (a user's choice kept) and the default thread count."""
+"""Thread settings: the OpenMP wait policy set on import (a user's choice kept) and the default thread count."""
 import os
 import subprocess
 import sys
@@ -17,8 +17,8 @@ def _after_import(extra: dict) -> list[str]:
                           check=True).stdout.split()
 
 
-def test_import_shortens_the_openmp_spin_unless_the_user_set_one():
-    assert _after_import({}) == ["1000", "None"]
+def test_import_makes_openmp_threads_wait_passively_unless_the_user_chose():
+    assert _after_import({}) == ["None", "passive"]
     assert _after_import({"GOMP_SPINCOUNT": "300000"}) == ["300000", "None"]
     assert _after_import({"OMP_WAIT_POLICY": "active"}) == ["None", "active"]
 

@@ -2,7 +2,10 @@
 2001; thesis 3.6-3.7). In the principal frame of sigma_a,
     R'_a = -eps sigma'_a / rho_a^2 for tensile principal stresses, else 0,
 rotated back; the momentum pair term gains f_ab^n (R_a + R_b) with
-f_ab = W(r_ab) / W(dx)."""
+f_ab = W(r_ab) / W(dx). With ``pairs = "relative"`` the factor is f_ab^n - f0_ab^n, f0 of the
+pair's initial distance (X0), so a pair at its initial distance feels nothing; with
+``"closer"`` max(f_ab^n - 1, 0) (docs/PHYSICS.md 2.6 derives why f^n on every pair makes
+energy)."""
 import hashlib
 import math
 from dataclasses import dataclass

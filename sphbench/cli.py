@@ -274,10 +274,15 @@ def sweep(name: str = typer.Argument(..., help="sweep name (catalogue/sweeps/NAM
           dask: bool = typer.Option(False, "--dask", help="run the points on a local Dask cluster of --jobs "
                                     "single-thread worker processes (needs the dask extra)"),
           threads: Optional[int] = typer.Option(None, "--threads", help="numba threads per point (default: "
-                                                "cores / jobs locally, 1 on Dask workers)")):
+                                                "cores / jobs locally, 1 on Dask workers)"),
+          resume: bool = typer.Option(False, "--resume", help="continue interrupted points from their "
+                                      "checkpoints (local processes only)")):
     """Run a sweep: every point validated first, then run in parallel local processes, or on a
     Dask cluster (--scheduler, --dask) with the results stored here exactly as local runs are.
-    Exit 1 when any point failed (each with its reason), 0 when all ended as they should."""
+    SIGTERM or Ctrl-C stops it: finished points keep their runs, running ones are stored as
+    interrupted; the same command runs the rest (--resume continues the interrupted ones).
+    Exit 1 when any point failed or did not run (each with its reason), 0 when all ended as
+    they should."""
     from .sweep import dask_executor, expand, run_sweep
 
     _count("--jobs", jobs)
@@ -295,6 +300,8 @@ def sweep(name: str = typer.Argument(..., help="sweep name (catalogue/sweeps/NAM
         if scheduler or dask:
             if scheduler and dask:
                 fail("--scheduler and --dask: give one (--dask starts a local cluster)")
+            if resume:
+                fail("--resume: only for a sweep on local processes (a Dask point's checkpoint stays on its worker)")
             _count("--threads", threads)
             with dask_executor(scheduler, jobs) as ex:
                 path = run_sweep(name, jobs=jobs, force=force, extra_set=set_, echo=typer.echo, only=points,
@@ -302,7 +309,7 @@ def sweep(name: str = typer.Argument(..., help="sweep name (catalogue/sweeps/NAM
         else:
             _count("--threads", threads)
             path = run_sweep(name, jobs=jobs, force=force, extra_set=set_, echo=typer.echo, only=points, failed=failed,
-                             allow_large=allow_large, threads=threads)
+                             allow_large=allow_large, threads=threads, resume=resume)
     except (SpecError, ValueError) as e:
         fail(str(e))
     except (ImportError, OSError, TimeoutError) as e:  # no dask extra, or no scheduler at that address

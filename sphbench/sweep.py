@@ -26,6 +26,8 @@ from __future__ import annotations
 import itertools
 import multiprocessing
 import os
+import signal
+import threading
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
@@ -121,19 +123,53 @@ def expand(name: str, extra_set: list[str] | None = None, allow_large: bool = Fa
     return raw, out
 
 
-def _run_point(case, threads: int, force: bool, sweep: str = "", point: str = ""):
+# set in a worker process of a local sweep by SIGTERM or SIGINT (_worker_init): the point
+# running stops as `sphbench run` does, and a point not yet started is not started
+_STOP_ASKED = False
+NOT_RUN = "not run"
+
+
+def _worker_init():
+    """Start of a local sweep's worker process: SIGTERM and SIGINT only record the
+    request, so that a worker between points, or building its scene, is not killed (a
+    killed worker breaks the pool, and the pool then kills the others while they store
+    their interrupted runs); the time loop takes over both signals while it runs."""
+    def ask(signum, frame):
+        global _STOP_ASKED
+        _STOP_ASKED = True
+
+    for s in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(s, ask)
+
+
+def _stop_if_asked(fraction: float) -> None:
+    """The run's progress callback in a worker: a stop asked for before the time loop
+    took over the signals is passed on to the loop, which stores the interrupted run."""
+    if _STOP_ASKED:
+        os.kill(os.getpid(), signal.SIGTERM)
+
+
+def _run_point(case, threads: int, force: bool, sweep: str = "", point: str = "", resume: bool = False):
     """Run one point in a worker process. ``case`` is the validated Case itself (pickled
-    on the way, so every value arrives as it was), or its JSON."""
+    on the way, so every value arrives as it was), or its JSON. ``resume``: continue the
+    point's interrupted run from its checkpoint, where it has one."""
+    global _STOP_ASKED
     import numba
 
     from .runner import run_case
     from .spec import Case
 
+    if _STOP_ASKED:
+        return {"status": NOT_RUN, "path": "", "steps": -1, "wall_seconds": 0.0,
+                "message": "not started: the sweep was stopped"}
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     if not isinstance(case, Case):
         case = Case.model_validate_json(case)
     t0 = time.perf_counter()
-    res = run_case(case, force=force, extra_attrs={"sweep": sweep, "sweep_point": point})
+    res = run_case(case, force=force, extra_attrs={"sweep": sweep, "sweep_point": point}, resume=resume,
+                   progress=_stop_if_asked)
+    if res.status == "interrupted":  # the time loop had the signal: no later point starts here
+        _STOP_ASKED = True
     if res.reused:
         return {"status": "reused", "path": str(res.path), "steps": -1, "wall_seconds": 0.0, "message": ""}
     r = res.result
@@ -226,10 +262,43 @@ def point_failed(case: Case, status: str) -> bool:
     return status not in ("complete", "reused") and status != case.expect
 
 
+class _SweepStop:
+    """While entered (main thread, local process pool): SIGTERM and SIGINT are recorded and
+    passed on to the pool's worker processes as SIGTERM, where the running points store
+    their interrupted runs (_worker_init) and the points not started are not started."""
+
+    def __init__(self):
+        self.signal = None
+        self._old = {}
+
+    @property
+    def name(self) -> str:
+        return signal.Signals(self.signal).name if self.signal else ""
+
+    def _handle(self, signum, frame):
+        self.signal = signum
+        for child in multiprocessing.active_children():
+            try:
+                os.kill(child.pid, signal.SIGTERM)
+            except (OSError, TypeError):  # gone already, or not started
+                pass
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        return False
+
+
 def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set=None,
               executor: Executor | None = None, echo=print, only: list[str] | None = None,
               failed: list | None = None, allow_large: bool = False, ship: bool = False,
-              threads: int | None = None) -> Path:
+              threads: int | None = None, resume: bool = False) -> Path:
     """Run the points (all, or those matching ``only``) and write the summary; the points that
     failed (point_failed) are appended to ``failed`` as (name, status, message).
 
@@ -238,7 +307,16 @@ def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set
     not share this machine's filesystem: reuse of complete points is decided here, each
     point runs in a scratch folder on its worker and its files come back and are stored
     here (store_shipped), at the paths a local run uses. ``threads``: numba threads per
-    point (default: the cores over ``jobs``)."""
+    point (default: the cores over ``jobs``).
+
+    On the local pool, SIGTERM or SIGINT stops the sweep as `sphbench run` stops a run
+    (_SweepStop): the finished points keep their runs, the running ones are stored as
+    interrupted with their checkpoints, the others are not started (status ``not run``),
+    and the summary holds them all. Run again, the sweep reuses the complete points and
+    runs the others; ``resume`` continues the interrupted ones from their checkpoints."""
+    if resume and (ship or executor is not None):
+        raise ValueError("--resume: only for a sweep on local processes (a shipped point's checkpoint "
+                         "stays on its worker)")
     raw, points = expand(name, extra_set, allow_large)
     every = points
     if only:  # run a subset of the (all validated) points: names matching any glob pattern
@@ -256,9 +334,13 @@ def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set
     own = executor is None
     # spawned, not forked: a fork of a process whose numba threads already ran (OpenMP)
     # is terminated at once, and every point would fail
-    ex = executor or ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
+    ex = executor or ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=_worker_init)
     results = {}
+    stop = _SweepStop() if own else None
     try:
+        if stop is not None:
+            stop.__enter__()
         if ship:
             from .runner import existing
 
@@ -271,19 +353,29 @@ def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set
             futs = {ex.submit(_run_point_shipped, p.case, threads, name, p.name): p
                     for p in points if p.name not in results}
         else:
-            futs = {ex.submit(_run_point, p.case, threads, force, name, p.name): p for p in points}
-        from concurrent.futures import as_completed
+            futs = {ex.submit(_run_point, p.case, threads, force, name, p.name, resume): p for p in points}
+        from concurrent.futures import CancelledError, as_completed
 
+        cancelled = False
         for f in as_completed(futs):
             p = futs[f]
+            if stop is not None and stop.signal and not cancelled:  # the points not yet sent to a worker
+                cancelled = True
+                for g in futs:
+                    g.cancel()
             try:
                 r = f.result()
                 if ship:
                     r = store_shipped(r)
+            except CancelledError:
+                r = {"status": NOT_RUN, "path": "", "steps": -1, "wall_seconds": 0.0,
+                     "message": "not started: the sweep was stopped"}
             except Exception as e:  # keep the other points going; record the failure
                 r = {"status": "failed", "path": "", "steps": -1, "wall_seconds": 0.0,
                      "message": f"{type(e).__name__}: {e}".replace("\n", " ")}
             results[p.name] = r
+            if r["status"] == NOT_RUN:
+                continue
             bad = point_failed(p.case, r["status"])
             echo(f"  {p.name}: {r['status']} ({r['wall_seconds']:.1f} s) {r['path']}"
                  + (f": {r['message']}" if r["message"] and r["status"] not in ("complete", "reused") else ""))
@@ -292,6 +384,17 @@ def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set
     finally:
         if own:
             ex.shutdown()
+        if stop is not None:
+            stop.__exit__()
+    if stop is not None and stop.signal:
+        counts = {}
+        for r in results.values():
+            counts[r["status"]] = counts.get(r["status"], 0) + 1
+        echo(f"sweep {name}: stopped ({stop.name}): "
+             + ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+             + "; the same command runs the rest (with --resume the interrupted points continue)")
+        if failed is not None:
+            failed.extend((n, NOT_RUN, r["message"]) for n, r in results.items() if r["status"] == NOT_RUN)
     if only:  # the summary keeps the rows of the points not run this time
         results = {**_previous_rows(name, [p.name for p in every if p.name not in results]), **results}
         points = [p for p in every if p.name in results]

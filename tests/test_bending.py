@@ -237,3 +237,52 @@ def test_cell_quadrature_makes_the_bending_energy_exact_across_four_particles():
     mid = np.sum(sc.m / sc.rho0 * 0.5 * (lam + 2 * G) * (k * X[:, 1]) ** 2)
     assert mid / exact == pytest.approx(15.0 / 16.0, rel=1e-12)
     assert _cell_energy(sc, sc.x + u) / exact == pytest.approx(1.0 / 16.0, rel=5e-3)  # O(k) terms
+
+
+def _bar3d(cell=True, size=(2.0, 2.0, 6.0)):
+    from sphbench.catalogue import validate
+
+    phys = dict(QUAD, quadratic={"stabilisation": 1.0, "cell_quadrature": cell})
+    return validate({"name": "bar", "dimension": 3, "spacing": 1.0,
+                     "bodies": [{"name": "b", "geometry": {"shape": {"kind": "box", "origin": [0, 0, 0],
+                                                                     "size": list(size)}}}],
+                     "physics": phys, "time": {"steps": 1, "dt": 1e-9}, "output": {"frames": 1}}, "test")
+
+
+def test_cell_quadrature_completes_the_bending_energy_of_a_2x2_section():
+    """A 2 x 2 x 10 bar (the section of an A.15 column) bent about y, u_x = -k z^2 / 2,
+    u_z = k x z: with two particles through the thickness the midpoint rule holds 3/4 of
+    the bending energy and the cell term the missing 1/4 (1/N^2), at every particle (the
+    fit reads x z and z^2 exactly although a 2-particle support cannot resolve x^2)."""
+    from sphbench.scene import build_scene
+
+    sc = build_scene(_bar3d(size=(2.0, 2.0, 10.0)))
+    k = 1e-3
+    X = sc.x - sc.x.mean(axis=0)
+    u = np.stack([-0.5 * k * X[:, 2] ** 2, 0.0 * X[:, 0], k * X[:, 0] * X[:, 2]], axis=1)
+    lam, G = sc.K[0] - 2.0 * sc.G[0] / 3.0, sc.G[0]
+    mid = np.sum(sc.m / sc.rho0 * 0.5 * (lam + 2 * G) * (k * X[:, 0]) ** 2)  # eps_zz = k x
+    exact = (lam + 2 * G) * k**2 * (2.0 * 2.0**3 / 12.0) / 2.0 * 10.0
+    assert mid / exact == pytest.approx(0.75, rel=1e-12)
+    assert _cell_energy(sc, sc.x + u) / exact == pytest.approx(0.25, rel=5e-3)
+
+
+@pytest.mark.slow  # compiles the 3D step (9 monomials): minutes on a loaded machine
+def test_cell_quadrature_force_is_minus_the_gradient_of_its_energy_in_3d():
+    """The 3D term on a 2 x 2 x 6 bar: m a = -dE_c/dx (finite differences of the numpy
+    energy) for a quadratic displacement, alpha 0 and no stress yet."""
+    sim = _step(_bar3d(), lambda X: np.stack([-0.01 * X[:, 2] ** 2 + 0.004 * X[:, 0] * X[:, 1],
+                                              0.003 * X[:, 1] * X[:, 2], 0.02 * X[:, 0] * X[:, 2]], axis=1),
+                alpha=0.0)
+    sc = sim.scene
+    x0 = sim.state.x.copy()
+    f = sc.m[:, None] * sim.state.acc
+    grad = np.zeros_like(x0)
+    for i in range(sc.n):
+        for a in range(3):
+            xp, xm = x0.copy(), x0.copy()
+            xp[i, a] += 1e-6
+            xm[i, a] -= 1e-6
+            grad[i, a] = (_cell_energy(sc, xp) - _cell_energy(sc, xm)) / 2e-6
+    assert np.abs(f).max() > 1e-6
+    np.testing.assert_allclose(f, -grad, atol=1e-4 * np.abs(f).max())

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
+from numba import njit
 
 from . import neighbours, store
 from .catalogue import spec_hash, spec_toml
@@ -130,6 +131,7 @@ class Simulation:
         self.moving_lists = (not self.scene.stack.total
                              or any(type(t).rebuild is not Term.rebuild for t in self.scene.stack.terms))
         self._col_dt, self._col_vmax = self.diag_cols.index("dt"), self.diag_cols.index("max_speed")
+        self._cross_in_list = False  # the check's counts read from the kernel list (_crossing_setup)
         self._cross = self._crossing_setup()  # the check that no particle passes into another body
         self._overlap_warned = False
 
@@ -414,7 +416,13 @@ class Simulation:
             return
         mask, count0, limit = self._cross
         # the counts alone (no list) at every rebuild; the list only for a report
-        gain = neighbours.counts(self.state.x, self.scene.body, mask, 2.0 * self.scene.h) - count0
+        if self._cross_in_list:  # every checked pair is a kernel pair: read the list just built
+            start, idx = self.nlist
+            cnt = np.empty(self.scene.n, np.int64)
+            _other_body_counts(self.state.x, self.scene.body, start, idx, mask, 4.0 * self.scene.h ** 2, cnt)
+        else:
+            cnt = neighbours.counts(self.state.x, self.scene.body, mask, 2.0 * self.scene.h)
+        gain = cnt - count0
         i = int(np.argmax(gain))
         if gain[i] > limit:
             start, idx = neighbours.build(self.state.x, self.scene.body, mask, 2.0 * self.scene.h)
@@ -458,6 +466,9 @@ class Simulation:
         from .physics.contact import full_count
 
         start, _ = neighbours.build(sc.x, sc.body, mask, 2.0 * sc.h)
+        # the kernel list holds every kernel pair within 2h + skin, built on the positions
+        # the check reads: where every checked pair is one, it has the counts
+        self._cross_in_list = not (mask & ~np.asarray(sc.kernel_mask, bool)).any()
         return mask, np.diff(start), CROSSING_FRACTION * full_count(sc.dim, self.case.kernel.h_over_dx)
 
     # ------------------------------------------------------------ checkpoints
@@ -547,6 +558,25 @@ class Simulation:
             store.write(ds, path, self._checkpoint_state([full]) if checkpoint else None)
             store.write_text(attrs["spec"], path.parent / "spec.toml")
         return ds
+
+
+@njit(cache=True)
+def _other_body_counts(x, body, nstart, nidx, mask, supp2, out):
+    """out[i]: the entries j of row i of a neighbour list with mask[body_i, body_j] and
+    |x_i - x_j|^2 < supp2, the distance summed as neighbours.counts sums it."""
+    n, d = x.shape
+    for i in range(n):
+        c = 0
+        bi = body[i]
+        for k in range(nstart[i], nstart[i + 1]):
+            j = nidx[k]
+            if mask[bi, body[j]]:
+                r2 = 0.0
+                for a in range(d):
+                    t = x[i, a] - x[j, a]
+                    r2 += t * t
+                c += r2 < supp2
+        out[i] = c
 
 
 def _engine_version() -> str:

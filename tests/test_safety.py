@@ -216,3 +216,30 @@ def test_garbage_in_numba_cache_files_of_a_run_is_repaired(tmp_path):
     assert again.returncode == 0, again.stderr
     assert "numba cache of" in again.stderr and "cannot be read" in again.stderr
     assert again.stdout == first.stdout
+
+
+def test_crossing_counts_read_from_the_kernel_list():
+    """The check's other-body counts from a neighbour list, by hand on four particles (2h = 3):
+    particle 0 of body 0 has body-1 neighbours at 1.0 and 2.9 (not 3.1); particle 1 (body 1,
+    at 1.0) has particle 0 and none of its own body; a kernel scene's counts from its list
+    equal neighbours.counts over all particles."""
+    from sphbench import neighbours
+    from sphbench.integrate import _other_body_counts
+
+    x = np.array([[0.0, 0.0], [1.0, 0.0], [2.9, 0.0], [3.1, 0.0]])
+    body = np.array([0, 1, 1, 1])
+    mask = np.array([[False, True], [True, False]])
+    start, idx = neighbours.build(x, body, np.ones((2, 2), bool), 4.0)  # every pair, as a skin would add
+    out = np.empty(4, np.int64)
+    _other_body_counts(x, body, start, idx, mask, 9.0, out)
+    assert out.tolist() == [2, 1, 1, 0]
+
+    case = resolve("wall_bounce", "no_xsph", {"bodies": {"1": {"velocity": [-1.0, 0.0]}}})
+    sim = Simulation(case)
+    assert sim._cross_in_list
+    sim.state.x[sim.scene.body == 1, 0] -= 3.0  # the ball pressed into the wall
+    sim.rebuild()
+    cnt = np.empty(sim.scene.n, np.int64)
+    _other_body_counts(sim.state.x, sim.scene.body, *sim.nlist, sim._cross[0], 4.0 * sim.scene.h ** 2, cnt)
+    full = neighbours.counts(sim.state.x, sim.scene.body, sim._cross[0], 2.0 * sim.scene.h)
+    assert full.sum() > 0 and np.array_equal(cnt, full)

@@ -145,7 +145,7 @@ def tiny_round(v=1e-3, turn=600.0):
     raw["time"]["t_end"] = 2.0 * turn
     raw["output"]["frames"] = 12
     raw["output"]["diagnostics_every"] = 1
-    return resolve_raw(raw, "indentation_round.toml", None)
+    return resolve_raw(raw, "indentation_round.toml", "thesis")
 
 
 @pytest.mark.slow
@@ -168,6 +168,8 @@ def test_round_indenter_page_and_key(tmp_path):
     out = json.loads(js.read_text())
     r = out["round_indenter"]
     assert r["frames_compared"] >= 3 and r["peak_load"] > 0
+    # the penalty forces the half-width is measured from add up to the load
+    assert r["contact_force_sum_over_load"] == pytest.approx(1.0, abs=0.1)
     assert r["peak_depth"] == pytest.approx(0.6, abs=1e-6)
     # the key is the relative RMS of the load against Hertz's at the measured half-width
     assert math.isfinite(out["round_indenter_error"]) and out["round_indenter_error"] >= 0.0

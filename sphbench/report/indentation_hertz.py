@@ -89,7 +89,7 @@ def analyse(ds) -> dict:
         if loading.any() else float("nan")
     fpk = int(np.argmax(np.where(t <= ts[turn], fd, -np.inf)))
     out = {
-        "radius": R, "E_star": E_star,
+        "variant": case.variant or "base", "radius": R, "E_star": E_star,
         "peak_depth": float(depth[turn]), "peak_load": float(ls[:turn + 1].max()),
         "load_at_peak_depth": float(P[fpk]), "contact_half_width_at_peak_depth": float(a[fpk]),
         "hertz_load_at_that_width": float(ph[fpk]),
@@ -126,6 +126,6 @@ def page(r: dict):
     a2.set_ylabel("contact half-width a (spacings)")
     a2.legend(fontsize=7)
     a2.grid(alpha=0.3)
-    fig.suptitle(f"indentation_round: disc R {r['radius']:g} on the A.9 block against Hertz line contact; "
+    fig.suptitle(f"indentation_round/{r['variant']}: disc R {r['radius']:g} on the A.9 block against Hertz line contact; "
                  f"relative RMS load error (loading) {r['error']:.3f}", fontsize=9)
     return fig

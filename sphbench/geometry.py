@@ -5,7 +5,8 @@ lattice points ``offset + k * spacing`` (k integer, offset half a spacing by
 default so that a rectangle [0, X] x [0, Y] holds exactly X/dx * Y/dx cell
 centres) that lie inside. Every shape is a point-membership test, so the same
 code serves 2D and 3D: the lattice is built from the bounding box of the shape
-in as many dimensions as the point it is given.
+in as many dimensions as the point it is given. A shell is a surface, not a region:
+its particles are where the lattice's lines cross it (shell_points), less the cut-outs.
 """
 from __future__ import annotations
 

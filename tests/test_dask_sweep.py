@@ -7,7 +7,7 @@ from sphbench.sweep import dask_executor, run_sweep, store_shipped
 
 pytest.importorskip("distributed")
 
-# the friction sweep (15 points) cut to a few steps each
+# the friction sweep cut to a few steps each
 TINY = ["time.t_end=5", "output.frames=2"]
 # attributes that record how a run went on its machine, not what it computed
 MACHINE = {"wall_seconds", "compile_seconds", "threads", "sphbench_version"}
@@ -22,13 +22,15 @@ def test_dask_sweep_stores_the_local_sweeps_files(tmp_path, monkeypatch):
     local, remote = tmp_path / "local", tmp_path / "dask"
     monkeypatch.setenv("SPHBENCH_RESULTS", str(local))
     run_sweep("friction", jobs=2, threads=1, extra_set=TINY, echo=lambda m: None)
+    points = store.read(local / "sweeps/friction/summary.nc").sizes["point"]
+    assert points > 1
     monkeypatch.setenv("SPHBENCH_RESULTS", str(remote))
     lines = []
     with dask_executor(None, workers=2) as ex:
         assert "(2 workers)" in ex.description and "127.0.0.1" in ex.description
         summary = run_sweep("friction", extra_set=TINY, executor=ex, ship=True, threads=1, echo=lines.append)
         a, b = runs_under(local), runs_under(remote)
-        assert len(a) == 15 and list(a) == list(b)  # same paths: same run ids, so same spec hashes
+        assert len(a) == points and list(a) == list(b)  # same paths: same run ids, so same spec hashes
         for rel in a:
             da, db = store.read(a[rel]), store.read(b[rel])
             assert da.attrs["status"] == db.attrs["status"] == "complete"
@@ -50,7 +52,7 @@ def test_dask_sweep_stores_the_local_sweeps_files(tmp_path, monkeypatch):
         lines.clear()
         summary = run_sweep("friction", extra_set=TINY, executor=ex, ship=True, threads=1, echo=lines.append)
     assert set(store.read(summary).status.values) == {"reused"}
-    assert sum(": reused" in m for m in lines) == 15
+    assert sum(": reused" in m for m in lines) == points
     assert {rel: p.stat().st_mtime_ns for rel, p in runs_under(remote).items()} == mtimes
 
 

@@ -15,8 +15,9 @@ JSON keys (reports/tbc.json), lists in sweep order:
     hertz_sphere_error_block                 the same with delta the depression of the block's top particle on the
                                              indenter's axis (the stored frames): the block's response without the
                                              penalty's own compliance
-                                             (both of the case as written, variant base; every variant's in
-                                             hertz_sphere_error_variants, hertz_sphere_error_block_variants)
+                                             (both of the case as written: its first variant, thesis; every
+                                             variant's in hertz_sphere_error_variants,
+                                             hertz_sphere_error_block_variants)
     particles, cycle_wall_seconds, cycle_particle_steps_per_second   of the tbc case's run
     runs                                     per run: peak load, load at one width, residual ratio, loop area
 Loads are the contact force on the indenter (the force_indenter_<axis> of the run, the indenter's particles'
@@ -28,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
+from ..catalogue import load_all
 from ..reference.analytic import hertz_sphere_load
 from ..runs import case_of, catalogue_runs
 from . import register
@@ -279,6 +281,7 @@ def report(name: str, out_dir):
         "cycle_particle_steps_per_second": base["particle_steps_per_second"] if base else None,
     }
     hertz_pages = []
+    first = next((c.variant or "base" for c in load_all("hertz_sphere")), None)  # the case as written
     for v, ds in hertz.items():
         case = case_of(ds)
         r = res[f"hertz_sphere/{v}"]
@@ -288,7 +291,7 @@ def report(name: str, out_dir):
         mat = case.body(_settings(case).columns).material
         hertz_pages.append((v, r, (dh, ph, "Hertz 4/3 E* sqrt(R) delta^1.5"),
                             (db, pb, mat.E / (1.0 - mat.nu ** 2), _settings(case).radius), err, eb))
-        if v == "base":
+        if v == first:
             out["hertz_sphere_error"], out["hertz_sphere_error_block"] = err, eb
         out["hertz_sphere_error_variants"][v] = err
         out["hertz_sphere_error_block_variants"][v] = eb

@@ -64,7 +64,8 @@ def test_wheel_runs_the_main_job_from_an_empty_folder(tmp_path):
     for name in ("plate_hole", "friction", "rubber_rings"):
         assert name in listed
     assert "ok    sweep rings_stress: 14 points" in sph("validate", "rings_stress")  # the sweeps ship too
-    assert len(sph("sweep", "friction", "--dry-run").splitlines()) == 15
+    from sphbench.sweep import expand  # the checkout's sweep file, against the installed one
+    assert len(sph("sweep", "friction", "--dry-run").splitlines()) == len(expand("friction")[1])
     # the main job, at a size for a test: a run of the case and its report
     sph("run", "plate_hole", "--variant", "corrected", "--set", "spacing=4.0", "--set", "time.t_end=40.0",
         "--threads", "1", "--quiet")

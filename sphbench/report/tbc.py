@@ -19,7 +19,9 @@ JSON keys (reports/tbc.json), lists in sweep order:
                                              variant's in hertz_sphere_error_variants,
                                              hertz_sphere_error_block_variants)
     particles, cycle_wall_seconds, cycle_particle_steps_per_second   of the tbc case's run
-    runs                                     per run: peak load, load at one width, residual ratio, loop area
+    runs                                     per run (the cases' variants, then the sweep points, named
+                                             tbc_gap/w_t=<g>, tbc_friction/mu=<m>): peak load, load at one
+                                             width, residual ratio, loop area
 Loads are the contact force on the indenter (the force_indenter_<axis> of the run, the indenter's particles'
 sum of m a before its velocity is prescribed); the displacement is the prescribed motion integrated from the
 spec. A load "at one width" is the mean over the loading branch for delta within 0.1 spacings of the width.
@@ -295,12 +297,18 @@ def report(name: str, out_dir):
             out["hertz_sphere_error"], out["hertz_sphere_error_block"] = err, eb
         out["hertz_sphere_error_variants"][v] = err
         out["hertz_sphere_error_block_variants"][v] = eb
-    out["runs"] = {k: {q: val for q, val in r.items() if not q.startswith("_")} for k, r in res.items()}
+    swept = [(f"tbc_gap/w_t={g:g}", r) for g, r in gap_res] + [(f"tbc_friction/mu={m:g}", r) for m, r in mu_res]
+    out["runs"] = {k: {q: val for q, val in r.items() if not q.startswith("_")} for k, r in [*res.items(), *swept]}
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
         save_page(pages, _curve_page([(k, r, None) for k, r in res.items() if k.startswith(("tbc/", "tbc_block/"))],
                                      "A.15 load against indenter displacement: columns (mu 0, mu 0.2) and the solid "
                                      "block (Figs 7.5a, 7.7)"))
+        save_page(pages, _curve_page([(f"tbc_friction mu {m:g}", r, None) for m, r in mu_res],
+                                     "A.15 load against indenter displacement at each inter-columnar mu, w/t 0.01 "
+                                     "(sweep tbc_friction; Fig. 7.7 shows mu 0 and 0.2)"))
+        save_page(pages, _curve_page([(f"tbc_gap w/t {g:g}", r, None) for g, r in gap_res],
+                                     "A.15 loading to one column width at each gap ratio, mu 0 (sweep tbc_gap)"))
         for v, r, hz, hzb, err, eb in hertz_pages:
             save_page(pages, _hertz_page([(f"hertz_sphere/{v}", r)], hz, hzb, err, eb))
         save_page(pages, _trend_page(out["gap_ratio"], out["load_at_one_width_gap"], "gap ratio w/t",

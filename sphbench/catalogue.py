@@ -240,11 +240,16 @@ _TAGS = ("rectangle", "disc", "ring", "polygon", "profile", "box", "sphere", "sh
          "linear_softening", "grady_kipp")
 
 
-def validate(data: dict, source: str) -> Case:
+def validate(data: dict, source: str, stored: bool = False) -> Case:
+    """``stored``: the spec of a stored run (a run.nc's, a run folder's spec.toml), read
+    with the defaults it was run with (spec.ArtificialStress: no ``pairs`` is Gray's form)."""
     if not isinstance(data, dict):
         raise SpecError(f"{source}: a case is a table of keys, not {type(data).__name__}")
     dim = data.get("dimension", 2)
-    context = {"dimension": dim} if dim in (2, 3) and not isinstance(dim, bool) else None
+    context = {"dimension": dim} if dim in (2, 3) and not isinstance(dim, bool) else {}
+    if stored:
+        context["stored"] = True
+    context = context or None
     try:
         return Case.model_validate(data, context=context)
     except ValidationError as e:
@@ -260,7 +265,13 @@ def resolve(name_or_path: str, variant: str | None = None, overrides: dict | Non
     """Load a case, apply a variant and overrides, validate."""
     path = find_case(name_or_path)
     raw = read_toml(path)
-    return resolve_raw(raw, source_name(path, name_or_path), variant, overrides)
+    return resolve_raw(raw, source_name(path, name_or_path), variant, overrides, stored=is_stored_spec(path))
+
+
+def is_stored_spec(path: Path) -> bool:
+    """A run folder's spec.toml (a run.nc beside it): read as a stored spec (validate)."""
+    path = Path(path)
+    return path.name == "spec.toml" and any((path.parent / n).is_file() for n in ("run.nc", "run.rerun.nc"))
 
 
 def source_name(path: Path, given: str) -> str:
@@ -268,7 +279,8 @@ def source_name(path: Path, given: str) -> str:
     return path.name if path.resolve().parent in (CATALOGUE, *user_catalogues()) else str(given)
 
 
-def resolve_raw(raw: dict, source: str, variant: str | None = None, overrides: dict | None = None) -> Case:
+def resolve_raw(raw: dict, source: str, variant: str | None = None, overrides: dict | None = None,
+                stored: bool = False) -> Case:
     raw = dict(raw)
     variants = raw.pop("variants", {}) or {}
     if not isinstance(variants, dict):
@@ -288,7 +300,7 @@ def resolve_raw(raw: dict, source: str, variant: str | None = None, overrides: d
             raw = merge(raw, overrides, "")
         except SpecError as e:
             raise SpecError(f"{source}: --set {e}") from None
-    return validate(raw, source)
+    return validate(raw, source, stored)
 
 
 def load_all(name_or_path: str, variant: str | None = None, overrides: dict | None = None) -> list[Case]:
@@ -296,7 +308,8 @@ def load_all(name_or_path: str, variant: str | None = None, overrides: dict | No
     path = find_case(name_or_path)
     raw = read_toml(path)
     names = [variant] if variant else variants_of(raw)
-    return [resolve_raw(raw, source_name(path, name_or_path), v, overrides) for v in names]
+    stored = is_stored_spec(path)
+    return [resolve_raw(raw, source_name(path, name_or_path), v, overrides, stored) for v in names]
 
 
 def spec_dict(case: Case) -> dict:
@@ -370,8 +383,19 @@ def to_toml(d: dict, prefix: str = "") -> str:
     return out
 
 
-def spec_toml(case: Case) -> str:
+def explicit_dict(case: Case) -> dict:
+    """spec_dict with Gray's artificial stress written out (``pairs = "all"``): a spec one
+    writes reads a missing ``pairs`` as "relative" (spec.ArtificialStress), so a dict that is
+    read again as a written spec must say it."""
     d = spec_dict(case)
+    a = case.physics.artificial_stress
+    if a is not None and a.pairs is None:
+        d["physics"]["artificial_stress"]["pairs"] = "all"
+    return d
+
+
+def spec_toml(case: Case) -> str:
+    d = explicit_dict(case)
     if case.physics.viscosity is None:  # on by default: write the switch-off out
         d.setdefault("physics", {})["viscosity"] = False
     return to_toml(d)

@@ -64,7 +64,7 @@ def case_of(ds) -> Case:
 
     from .catalogue import resolve_raw
 
-    return resolve_raw(tomllib.loads(ds.attrs["spec"]), "run.nc")
+    return resolve_raw(tomllib.loads(ds.attrs["spec"]), "run.nc", stored=True)
 
 
 def engine_version() -> str:
@@ -96,7 +96,7 @@ def _rehash(spec_text: str) -> str:
 
     from .catalogue import resolve_raw
 
-    return spec_hash(resolve_raw(tomllib.loads(spec_text), "run.nc"))
+    return spec_hash(resolve_raw(tomllib.loads(spec_text), "run.nc", stored=True))
 
 
 def attrs_of(path: Path) -> dict | None:

@@ -491,16 +491,28 @@ class XSPH(Strict):
 class ArtificialStress(Strict):
     n: float = Field(6.0, gt=0)
     eps: float = Field(0.3, ge=0)
-    # None (not written into the resolved spec): f_ab^n on every pair (Gray et al. 2001)
+    # None ("all", not written into the resolved spec, so the spec hashes of Gray runs stay
+    # as they were): f_ab^n on every pair (Gray et al. 2001)
     pairs: Optional[Literal["relative", "closer"]] = Field(
-        None, description="relative: f_ab^n - f0_ab^n, f0 of the pair's initial distance; closer: "
-        "max(f_ab^n - 1, 0), pairs closer than the spacing; unset: f_ab^n on every pair (Gray et al. "
-        "2001) (docs/PHYSICS.md 2.6)")
+        None, description="relative (the default): f_ab^n - f0_ab^n, f0 of the pair's initial distance, no "
+        "energy made in a body under tension; closer: max(f_ab^n - 1, 0), pairs closer than the spacing; all: "
+        "f_ab^n on every pair (Gray et al. 2001, what the thesis ran; the default of a stored run's spec, "
+        "which lacks the key) (docs/PHYSICS.md 2.6)")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_pairs(cls, data, info: ValidationInfo):
+        # a missing key is "relative" in a spec one writes, Gray's form in a stored spec (a
+        # run.nc's, a run folder's spec.toml: context {"stored": True}), which lacks the key
+        # when it was run with Gray's form
+        if isinstance(data, dict) and "pairs" not in data:
+            data = {**data, "pairs": None if (info.context or {}).get("stored") else "relative"}
+        return data
 
     @field_validator("pairs", mode="before")
     @classmethod
     def _all_pairs(cls, v):
-        return None if v == "all" else v  # "all" is the unset default
+        return None if v == "all" else v  # "all": Gray's form, stored as None
 
 
 class Plasticity(Strict):

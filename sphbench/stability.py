@@ -35,7 +35,7 @@ from typing import Callable
 import numpy as np
 
 from . import measures, store
-from .catalogue import resolve, resolve_raw, spec_dict
+from .catalogue import explicit_dict, resolve, resolve_raw
 from .limits import ANGULAR_DRIFT, ENERGY_GROWTH, FRACTURE_PAIRS, LINEAR_DRIFT
 from .runs import case_of
 from .spec import Case
@@ -158,7 +158,7 @@ class SuiteCase:
 
 def _derived(base: Case, suite_name: str, overrides: dict) -> Case:
     """A catalogue case changed for the suite, stored as results/stability/<suite_name>-..."""
-    raw = spec_dict(base)
+    raw = explicit_dict(base)  # its artificial stress's form as the base has it (pairs "all" written out)
     from .catalogue import merge
 
     raw = merge(raw, overrides, "")

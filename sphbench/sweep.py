@@ -163,8 +163,8 @@ def _run_point(case, threads: int, force: bool, sweep: str = "", point: str = ""
         return {"status": NOT_RUN, "path": "", "steps": -1, "wall_seconds": 0.0,
                 "message": "not started: the sweep was stopped"}
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    if not isinstance(case, Case):
-        case = Case.model_validate_json(case)
+    if not isinstance(case, Case):  # a resolved case's dump: no `pairs` in it is Gray's form, as stored
+        case = Case.model_validate_json(case, context={"stored": True})
     t0 = time.perf_counter()
     res = run_case(case, force=force, extra_attrs={"sweep": sweep, "sweep_point": point}, resume=resume,
                    progress=_stop_if_asked)

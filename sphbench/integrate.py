@@ -5,9 +5,7 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import sys
-import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +20,7 @@ from .scene import Scene, build_scene
 from .spec import Case
 from .physics.base import Term
 from .stack import diag_columns
+from .stopping import SignalStop
 
 STATUS_OK, STATUS_REBUILD, STATUS_UNSTABLE = 0, 1, 2
 
@@ -607,32 +606,10 @@ class _Stopped(Exception):
     """A stop asked for by SIGINT or SIGTERM, acted on between calls of the step."""
 
 
-class _Stop:
+class _Stop(SignalStop):
     """While entered (in the main thread), SIGINT and SIGTERM only record the signal;
     the loop stops at the next return from the generated step, where the state is
     whole, and stores the run with its checkpoint."""
-
-    def __init__(self):
-        self.signal = None
-        self._old = {}
-
-    @property
-    def name(self) -> str:
-        return signal.Signals(self.signal).name if self.signal else ""
-
-    def _handle(self, signum, frame):
-        self.signal = signum
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            for s in (signal.SIGINT, signal.SIGTERM):
-                self._old[s] = signal.signal(s, self._handle)
-        return self
-
-    def __exit__(self, *exc):
-        for s, h in self._old.items():
-            signal.signal(s, h)
-        return False
 
 
 def _work_path(final: Path) -> Path:

@@ -27,7 +27,6 @@ import itertools
 import multiprocessing
 import os
 import signal
-import threading
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
@@ -38,6 +37,7 @@ import numpy as np
 
 from .catalogue import CATALOGUE, SpecError, find_case, parse_set, read_toml, resolve_raw
 from .spec import Case
+from .stopping import SignalStop
 
 SWEEPS = CATALOGUE / "sweeps"
 
@@ -262,37 +262,18 @@ def point_failed(case: Case, status: str) -> bool:
     return status not in ("complete", "reused") and status != case.expect
 
 
-class _SweepStop:
+class _SweepStop(SignalStop):
     """While entered (main thread, local process pool): SIGTERM and SIGINT are recorded and
     passed on to the pool's worker processes as SIGTERM, where the running points store
     their interrupted runs (_worker_init) and the points not started are not started."""
 
-    def __init__(self):
-        self.signal = None
-        self._old = {}
-
-    @property
-    def name(self) -> str:
-        return signal.Signals(self.signal).name if self.signal else ""
-
     def _handle(self, signum, frame):
-        self.signal = signum
+        super()._handle(signum, frame)
         for child in multiprocessing.active_children():
             try:
                 os.kill(child.pid, signal.SIGTERM)
             except (OSError, TypeError):  # gone already, or not started
                 pass
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            for s in (signal.SIGINT, signal.SIGTERM):
-                self._old[s] = signal.signal(s, self._handle)
-        return self
-
-    def __exit__(self, *exc):
-        for s, h in self._old.items():
-            signal.signal(s, h)
-        return False
 
 
 def run_sweep(name: str, jobs: int | None = None, force: bool = False, extra_set=None,

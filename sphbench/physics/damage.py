@@ -158,6 +158,32 @@ _APPLY_3D = """if dm_d > 0.0:
 {store}"""
 
 
+# the linear-softening law in the generated source: dm_k the strain it is read at (the
+# history maximum kappa, or with max_rate the present strain), {cap} the rate limit's line
+_LINEAR_SRC = """{strain}
+{kappa}
+dm_k0 = kappa0[i]
+dm_kc = kappa_c[i]
+if dm_k >= dm_kc:
+    dm_d = 1.0
+elif dm_k >= dm_k0:
+    dm_d = dm_kc * (dm_k - dm_k0) / (dm_k * (dm_kc - dm_k0))
+else:
+    dm_d = 0.0
+{cap}if dm_d > damage[i]:
+    damage[i] = dm_d
+dm_d = damage[i]
+{apply}"""
+_KAPPA_HISTORY = """dm_k = kappa[i]
+if dm_e > dm_k:
+    dm_k = dm_e
+    kappa[i] = dm_k"""
+_KAPPA_RATE = """if dm_e > kappa[i]:
+    kappa[i] = dm_e
+dm_k = dm_e"""
+_CAP_RATE = "dm_d = min(dm_d, damage[i] + dt * P_max_rate)\n"
+
+
 @dataclass
 class LinearSoftening(Term):
     kappa0: float = 0.0
@@ -171,40 +197,10 @@ class LinearSoftening(Term):
         if self.max_rate is not None:
             # D follows the law at the present strain, rising by at most dt * max_rate a
             # step; kappa keeps the history maximum (stored, not read by the law)
-            return f"""{strain_src(d)}
-if dm_e > kappa[i]:
-    kappa[i] = dm_e
-dm_k = dm_e
-dm_k0 = kappa0[i]
-dm_kc = kappa_c[i]
-if dm_k >= dm_kc:
-    dm_d = 1.0
-elif dm_k >= dm_k0:
-    dm_d = dm_kc * (dm_k - dm_k0) / (dm_k * (dm_kc - dm_k0))
-else:
-    dm_d = 0.0
-dm_d = min(dm_d, damage[i] + dt * P_max_rate)
-if dm_d > damage[i]:
-    damage[i] = dm_d
-dm_d = damage[i]
-{apply_src(d, self.corrected)}"""
-        return f"""{strain_src(d)}
-dm_k = kappa[i]
-if dm_e > dm_k:
-    dm_k = dm_e
-    kappa[i] = dm_k
-dm_k0 = kappa0[i]
-dm_kc = kappa_c[i]
-if dm_k >= dm_kc:
-    dm_d = 1.0
-elif dm_k >= dm_k0:
-    dm_d = dm_kc * (dm_k - dm_k0) / (dm_k * (dm_kc - dm_k0))
-else:
-    dm_d = 0.0
-if dm_d > damage[i]:
-    damage[i] = dm_d
-dm_d = damage[i]
-{apply_src(d, self.corrected)}"""
+            return _LINEAR_SRC.format(strain=strain_src(d), kappa=_KAPPA_RATE, cap=_CAP_RATE,
+                                      apply=apply_src(d, self.corrected))
+        return _LINEAR_SRC.format(strain=strain_src(d), kappa=_KAPPA_HISTORY, cap="",
+                                  apply=apply_src(d, self.corrected))
 
     def scene_arrays(self, scene) -> dict:
         n = scene.n

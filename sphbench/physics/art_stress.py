@@ -36,6 +36,12 @@ def _jrot(app, aqq, apq, arp, arq):
 
 
 @njit(cache=True, inline="always")
+def _vrot(vp, vq, s, tau):
+    """The same rotation on a row of the eigenvector matrix: its entries in columns p and q."""
+    return vp - s * (vq + tau * vp), vq + s * (vp - tau * vq)
+
+
+@njit(cache=True, inline="always")
 def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
     """scale times the tensile part of the symmetric stress s (its positive principal
     stresses on their directions, the rest 0), as (r00, r01, r02, r11, r12, r22). By
@@ -63,21 +69,21 @@ def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
         if abs(o01) > tiny:  # p 0, q 1, r 2
             d0, d1, o02, o12, s, tau = _jrot(d0, d1, o01, o02, o12)
             o01 = 0.0
-            v00, v01 = v00 - s * (v01 + tau * v00), v01 + s * (v00 - tau * v01)
-            v10, v11 = v10 - s * (v11 + tau * v10), v11 + s * (v10 - tau * v11)
-            v20, v21 = v20 - s * (v21 + tau * v20), v21 + s * (v20 - tau * v21)
+            v00, v01 = _vrot(v00, v01, s, tau)
+            v10, v11 = _vrot(v10, v11, s, tau)
+            v20, v21 = _vrot(v20, v21, s, tau)
         if abs(o02) > tiny:  # p 0, q 2, r 1
             d0, d2, o01, o12, s, tau = _jrot(d0, d2, o02, o01, o12)
             o02 = 0.0
-            v00, v02 = v00 - s * (v02 + tau * v00), v02 + s * (v00 - tau * v02)
-            v10, v12 = v10 - s * (v12 + tau * v10), v12 + s * (v10 - tau * v12)
-            v20, v22 = v20 - s * (v22 + tau * v20), v22 + s * (v20 - tau * v22)
+            v00, v02 = _vrot(v00, v02, s, tau)
+            v10, v12 = _vrot(v10, v12, s, tau)
+            v20, v22 = _vrot(v20, v22, s, tau)
         if abs(o12) > tiny:  # p 1, q 2, r 0
             d1, d2, o01, o02, s, tau = _jrot(d1, d2, o12, o01, o02)
             o12 = 0.0
-            v01, v02 = v01 - s * (v02 + tau * v01), v02 + s * (v01 - tau * v02)
-            v11, v12 = v11 - s * (v12 + tau * v11), v12 + s * (v11 - tau * v12)
-            v21, v22 = v21 - s * (v22 + tau * v21), v22 + s * (v21 - tau * v22)
+            v01, v02 = _vrot(v01, v02, s, tau)
+            v11, v12 = _vrot(v11, v12, s, tau)
+            v21, v22 = _vrot(v21, v22, s, tau)
     e0 = scale * d0 if d0 > 0.0 else 0.0  # column k of v is the direction of d_k
     e1 = scale * d1 if d1 > 0.0 else 0.0
     e2 = scale * d2 if d2 > 0.0 else 0.0

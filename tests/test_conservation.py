@@ -27,7 +27,7 @@ def _pair(u=0.05, mb=0.5, steps=300, mode="kernel"):
     raw = {"name": "pair", "bodies": [_disc(4.0, velocity=[u, 0.0], centre=(-5.0, 0.0), name="A"),
                                       _disc(4.0, centre=(6.0, 0.0), name="B", mass=mb)],
            "interactions": [{"bodies": ["A", "B"], "mode": mode}],
-           "physics": {"xsph": {"eps": 0.5}, "artificial_stress": {"n": 6, "eps": 0.3}},
+           "physics": {"xsph": {"eps": 0.5}, "artificial_stress": {"n": 6, "eps": 0.3, "pairs": "all"}},
            "time": {"steps": steps}, "output": {"frames": 10}}
     return resolve_raw(raw, "test")
 

@@ -27,7 +27,7 @@ def pair_ds():
     raw = {"name": "linear_momentum", "bodies": [_disc(4.0, "A", (-5.0, 0.0), velocity=[0.05, 0.0]),
                                                  _disc(4.0, "B", (6.0, 0.0), mass=0.5)],
            "interactions": [{"bodies": ["A", "B"], "mode": "kernel"}],
-           "physics": {"xsph": {"eps": 0.5}, "artificial_stress": {"n": 6, "eps": 0.3}},
+           "physics": {"xsph": {"eps": 0.5}, "artificial_stress": {"n": 6, "eps": 0.3, "pairs": "all"}},
            "time": {"t_end": 300.0}, "output": {"frames": 30}, "report": {"sound_speed": 1.16}}
     return Simulation(resolve_raw(raw, "test")).run(None).dataset
 
@@ -81,7 +81,7 @@ def test_rotation_measures_and_json(spin_ds, tmp_path, monkeypatch):
 
 def test_rotation_reports_the_angle_where_L_was_lost(tmp_path):
     raw = {"name": "angular_momentum", "bodies": [_disc(5.0, "ball", (0.0, 0.0), spin=0.02)],
-           "physics": {"artificial_stress": {"n": 6, "eps": 0.3}},
+           "physics": {"artificial_stress": {"n": 6, "eps": 0.3, "pairs": "all"}},
            "time": {"t_end": 1.1 * 2 * math.pi / 0.02}, "output": {"frames": 60}}
     ds = Simulation(resolve_raw(raw, "test")).run(None).dataset
     r = rotation.analyse(ds)

@@ -110,7 +110,7 @@ def test_same_arrays_on_one_and_two_threads():
 def test_artificial_stress_principal_frame():
     """A particle under uniaxial tension sigma_yy > 0 at 30 degrees: R = -eps sigma'/rho^2
     on the tensile principal direction only."""
-    case = block_case(3, 3, physics={"artificial_stress": {"n": 6, "eps": 0.3}})
+    case = block_case(3, 3, physics={"artificial_stress": {"n": 6, "eps": 0.3, "pairs": "all"}})
     sim = Simulation(case)
     st, sc = sim.state, sim.scene
     th = np.radians(30)
@@ -207,7 +207,7 @@ def test_pass2_neighbour_reads_are_packed_into_one_row():
     assert "[j" not in out.replace("Q[j", "")
     assert "R[i, 0, 0] + Q[j, 2] + Q[j, 3] + Q[j, 3]" in out
     # in a real step: Q's columns hold the arrays' values after the update
-    case = block_case(6, 6, physics={"viscosity": {"alpha": 1.0}, "artificial_stress": {"n": 4}})
+    case = block_case(6, 6, physics={"viscosity": {"alpha": 1.0}, "artificial_stress": {"n": 4, "pairs": "all"}})
     sim = Simulation(case)
     sim.rebuild()
     sim.state.v[:] = np.random.default_rng(1).normal(size=sim.state.v.shape) * 1e-3

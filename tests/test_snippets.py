@@ -145,7 +145,7 @@ def test_the_stack_refuses_a_term_that_breaks_the_contract():
 
 
 def test_build_context_is_frozen_and_terms_are_not_changed():
-    sc = build_scene(block_case(4, 4, physics={"artificial_stress": {"eps": 0.3, "n": 4}}))
+    sc = build_scene(block_case(4, 4, physics={"artificial_stress": {"eps": 0.3, "n": 4, "pairs": "all"}}))
     before = [dataclasses.asdict(t) for t in sc.stack.terms]
     sc.stack.source()
     assert [dataclasses.asdict(t) for t in sc.stack.terms] == before
@@ -154,7 +154,7 @@ def test_build_context_is_frozen_and_terms_are_not_changed():
 
 
 def test_signatures_and_calls_come_from_the_tuples():
-    sc = build_scene(block_case(4, 4, physics={"artificial_stress": {"eps": 0.3, "n": 4}}))
+    sc = build_scene(block_case(4, 4, physics={"artificial_stress": {"eps": 0.3, "n": 4, "pairs": "all"}}))
     st = sc.stack
     tree = ast.parse(st.source())
     fns = {n.name: n for n in tree.body if isinstance(n, ast.FunctionDef)}

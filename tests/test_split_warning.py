@@ -8,7 +8,7 @@ from sphbench.cli import app
 from sphbench.integrate import Simulation
 from sphbench.scene import build_scene
 
-THESIS = {"viscosity": {"alpha": 1.0}, "xsph": {"eps": 0.5}, "artificial_stress": {"n": 6, "eps": 0.3}}
+THESIS = {"viscosity": {"alpha": 1.0}, "xsph": {"eps": 0.5}, "artificial_stress": {"n": 6, "eps": 0.3, "pairs": "all"}}
 
 
 def _rect(o, s):

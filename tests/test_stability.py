@@ -16,7 +16,7 @@ from sphbench.stability import SUITE, assess
 def _disc_case(R, spin, t_end, corrected=False, dt=None, frames=20):
     raw = {"name": "tiny", "bodies": [{"name": "ball", "spin": spin, "geometry": {
         "lattice_offset": [0.0, 0.0], "shape": {"kind": "disc", "centre": [0.0, 0.0], "radius": R, "closed": False}}}],
-        "physics": {"artificial_stress": {"n": 6, "eps": 0.3}, "gradient_correction": corrected},
+        "physics": {"artificial_stress": {"n": 6, "eps": 0.3, "pairs": "all"}, "gradient_correction": corrected},
         "time": {"t_end": t_end}, "output": {"frames": frames}}
     if dt is not None:
         raw["time"].update(dt=dt, allow_unstable_dt=True)

@@ -190,7 +190,7 @@ def sphbench_spec(app, steps: int, dt: float, nominal_alpha: bool, skin: float |
         "physics": {
             "viscosity": {"alpha": alpha, "beta": scheme.beta},
             "xsph": {"eps": scheme.xsph_eps},
-            "artificial_stress": {"n": 4.0, "eps": scheme.artificial_stress_eps},
+            "artificial_stress": {"n": 4.0, "eps": scheme.artificial_stress_eps, "pairs": "all"},  # Gray et al.'s form, as PySPH's
         },
         "time": {"dt": dt, "steps": steps},
         "output": {"frames": 1},

@@ -22,7 +22,7 @@ from sphbench.catalogue import resolve, spec_dict, validate
 from sphbench.integrate import Simulation
 from sphbench.mode_shapes import cantilever_shape
 
-THESIS = {"viscosity": {"alpha": 1.0, "beta": 0.0}, "xsph": {"eps": 0.5}, "artificial_stress": {"n": 6, "eps": 0.3}}
+THESIS = {"viscosity": {"alpha": 1.0, "beta": 0.0}, "xsph": {"eps": 0.5}, "artificial_stress": {"n": 6, "eps": 0.3, "pairs": "all"}}
 
 
 def measure(d: dict):

@@ -156,6 +156,21 @@ def _run(i, o0, o1, ci, comp, cdims, cbase, cstart, slin):
     return _first_at_least(slin, base + lo), _first_at_least(slin, base + hi + 1)
 
 
+@njit(cache=True, inline="always")
+def _kept(p, xi0, xi1, xi2, xs, bs, bi, mask, all_allowed, rc2, own):
+    """Whether the candidate at cell-sorted position p is a neighbour of the particle at
+    (xi0, xi1, xi2) of body bi and position own: closer than the cutoff (rc2 its
+    square; xs padded to 3 components), not the particle itself, its body pair allowed
+    (the walk of _scan and of _count)."""
+    t0 = xi0 - xs[p, 0]
+    t1 = xi1 - xs[p, 1]
+    t2 = xi2 - xs[p, 2]
+    keep = (t0 * t0 + t1 * t1 + t2 * t2 < rc2) & (p != own)
+    if not all_allowed:
+        keep = keep & mask[bi, bs[p]]
+    return keep
+
+
 @njit(parallel=True, cache=True)
 def _capacity(ci, comp, cdims, cbase, cstart, slin, cap):
     """cap[i + 1]: the number of candidates of particle i (the length of its runs)."""
@@ -204,12 +219,7 @@ def _scan(x, xs, bs, body, mask, all_allowed, cutoff, ci, comp, cdims, cbase, cs
                     below += keep & (p < own)
                 continue
             for p in range(np.uint64(p0), np.uint64(p1)):
-                t0 = xi0 - xs[p, 0]
-                t1 = xi1 - xs[p, 1]
-                t2 = xi2 - xs[p, 2]
-                keep = (t0 * t0 + t1 * t1 + t2 * t2 < rc2) & (p != own)
-                if not all_allowed:
-                    keep = keep & mask[bi, bs[p]]
+                keep = _kept(p, xi0, xi1, xi2, xs, bs, bi, mask, all_allowed, rc2, own)
                 scratch[base + np.uint64(c)] = p
                 c += keep
                 below += keep & (p < own)
@@ -233,13 +243,7 @@ def _count(x, xs, bs, body, mask, all_allowed, cutoff, ci, comp, cdims, cbase, c
         for k in range(nrun):
             p0, p1 = _run(i, (k // 5 if d == 3 else k) - 2, k % 5 - 2, ci, comp, cdims, cbase, cstart, slin)
             for p in range(p0, p1):
-                t0 = xi0 - xs[p, 0]
-                t1 = xi1 - xs[p, 1]
-                t2 = xi2 - xs[p, 2]
-                keep = (t0 * t0 + t1 * t1 + t2 * t2 < rc2) & (p != own)
-                if not all_allowed:
-                    keep = keep & mask[bi, bs[p]]
-                c += keep
+                c += _kept(p, xi0, xi1, xi2, xs, bs, bi, mask, all_allowed, rc2, own)
         cnt[i] = c
 
 

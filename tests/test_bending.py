@@ -50,13 +50,13 @@ def _case(nx=8, ny=4, **kw):
     return block_case(nx, ny, physics=dict(QUAD), steps=1, extra={"time": {"steps": 1, "dt": 1e-9}}, **kw)
 
 
-def test_fit_reproduces_quadratic_fields_at_every_particle():
-    """A^-1 of the fit: sum_b q_ab p_ab^T = I at every particle of a 4-particle-thick
-    strip, surface and corners included (so any quadratic field is fitted exactly)."""
+def _fit(sc):
+    """The fit of the scene's initial positions in numpy, over its kernel list (support
+    2h): each list entry's row and neighbour, the volumes V, the second moments m2 of
+    fit_matrices, the monomials, and per entry their values p at the offset (X_b - X_a)
+    / h and the fit's weights q = A_a^-1 p V_b W_ab."""
     from sphbench import kernels, neighbours
-    from sphbench.scene import build_scene
 
-    sc = build_scene(_case())
     h = sc.h
     start, idx = neighbours.build(sc.x, sc.body, sc.kernel_mask, 2 * h)
     rows = np.repeat(np.arange(sc.n), np.diff(start))
@@ -65,8 +65,20 @@ def test_fit_reproduces_quadratic_fields_at_every_particle():
     V = sc.m / sc.rho0
     Ainv, m2 = fit_matrices(sc.x, V, start, idx, W, h)
     D = (sc.x[idx] - sc.x[rows]) / h
-    p = np.stack([D[:, mo[0]] if len(mo) == 1 else D[:, mo[0]] * D[:, mo[1]] for mo in monomials(2)], axis=1)
+    mons = monomials(sc.dim)
+    p = np.stack([D[:, mo[0]] if len(mo) == 1 else D[:, mo[0]] * D[:, mo[1]] for mo in mons], axis=1)
     q = np.einsum("eij,ej->ei", Ainv[rows], p) * (V[idx] * W)[:, None]
+    return rows, idx, V, m2, mons, p, q
+
+
+def test_fit_reproduces_quadratic_fields_at_every_particle():
+    """A^-1 of the fit: sum_b q_ab p_ab^T = I at every particle of a 4-particle-thick
+    strip, surface and corners included (so any quadratic field is fitted exactly)."""
+    from sphbench.scene import build_scene
+
+    sc = build_scene(_case())
+    h = sc.h
+    rows, _, _, m2, _, p, q = _fit(sc)
     M = np.zeros((sc.n, 5, 5))
     np.add.at(M, rows, q[:, :, None] * p[:, None, :])
     np.testing.assert_allclose(M, np.broadcast_to(np.eye(5), M.shape), atol=1e-6)  # ridge 1e-8
@@ -162,19 +174,8 @@ def test_deformation_gradient_exact_for_quadratic_motion_in_3d():
 def _cell_energy(sc, x):
     """The cell term's energy (quadratic_total.cell_gradient_lines) in numpy, from the
     fit of positions x: sum_a V0 dx^2 / 12 sum_k psi(sym(F^T dF / dX_k))."""
-    from sphbench import kernels, neighbours
-
     h, d = sc.h, sc.dim
-    start, idx = neighbours.build(sc.x, sc.body, sc.kernel_mask, 2 * h)
-    rows = np.repeat(np.arange(sc.n), np.diff(start))
-    r = np.linalg.norm(sc.x[idx] - sc.x[rows], axis=1)
-    W = sc.wfac * np.array([kernels.cubic_f(q) for q in r / h])
-    V = sc.m / sc.rho0
-    Ainv, _ = fit_matrices(sc.x, V, start, idx, W, h)
-    D = (sc.x[idx] - sc.x[rows]) / h
-    mons = monomials(d)
-    p = np.stack([D[:, mo[0]] if len(mo) == 1 else D[:, mo[0]] * D[:, mo[1]] for mo in mons], axis=1)
-    q = np.einsum("eij,ej->ei", Ainv[rows], p) * (V[idx] * W)[:, None]
+    rows, idx, V, _, mons, _, q = _fit(sc)
     C = np.zeros((sc.n, d, len(mons)))
     np.add.at(C, rows, (x[idx] - x[rows])[:, :, None] * q[:, None, :])
     F = C[:, :, :d] / h

@@ -1,4 +1,4 @@
-"""The load of the coarse 3 x 3 column array of tests/test_tbc.py under one scheme, against the columns' elastic load.
+"""The load of the coarse 3 x 3 column array of tests/test_tbc.py (tests/helpers.py tbc_coarse) under one scheme, against the columns' elastic load.
 
 The array (2 x 2 x 10 columns held at their 3 base rows, a sphere cap R 5 at 0.01c) is run to t = 60 (delta 0.70):
 the load on the indenter at t = 10 ... 60, and each column's top shortening dz and largest lateral displacement;
@@ -13,27 +13,19 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from sphbench import catalogue
 from sphbench.integrate import Simulation
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository: the array is tests/helpers.py's
+from tests.helpers import tbc_coarse  # noqa: E402
+
 
 def coarse(variant: str, extra: dict, t_end: float):
-    over = {
-        "bodies": {
-            "columns": {"geometry": {"shape": {"size": [2.0, 2.0, 10.0]}}, "array": {"count": [3, 3, 1], "mu": 0.0}},
-            "indenter": {"geometry": {"lattice_offset": [0.52, 0.52, 0.5],
-                                      "shape": {"centre": [3.02, 3.02, 14.5], "radius": 5.0},
-                                      "subtract": [{"kind": "box", "origin": [-10.0, -10.0, 13.0],
-                                                    "size": [30.0, 30.0, 10.0]}]}},
-        },
-        "conditions": {"0": {"velocity": [0.0, 0.0, -0.0116],
-                             "schedule": [[0.0, 1.0], [129.3, 1.0], [129.3, -1.0], [258.6, -1.0]]}},
-        "time": {"t_end": t_end},
-        "output": {"frames": 6, "diagnostics_every": 1},
-    }
+    over = tbc_coarse(0.0, t_end, frames=6)
 
     def merge(a, b):
         for k, v in b.items():

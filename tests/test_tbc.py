@@ -6,6 +6,7 @@ import pytest
 from sphbench import catalogue, geometry
 from sphbench.integrate import Simulation
 from sphbench.report.tbc import analyse
+from tests.helpers import tbc_coarse
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -32,22 +33,8 @@ def test_tbc_counts_match_the_appendix():
 
 def _coarse(mu=0.0):
     """3 x 3 columns of 2 x 2 x 10 under a sphere cap R 5 over the middle column, 10x
-    faster than the Appendix (0.01c), down 1.5 and back."""
-    over = {
-        "bodies": {
-            "columns": {"geometry": {"shape": {"size": [2.0, 2.0, 10.0]}},
-                        "array": {"count": [3, 3, 1], "mu": mu}},
-            "indenter": {"geometry": {"lattice_offset": [0.52, 0.52, 0.5],
-                                      "shape": {"centre": [3.02, 3.02, 14.5], "radius": 5.0},
-                                      "subtract": [{"kind": "box", "origin": [-10.0, -10.0, 13.0],
-                                                    "size": [30.0, 30.0, 10.0]}]}},
-        },
-        "conditions": {"0": {"velocity": [0.0, 0.0, -0.0116],
-                             "schedule": [[0.0, 1.0], [129.3, 1.0], [129.3, -1.0], [258.6, -1.0]]}},
-        "time": {"t_end": 258.6},
-        "output": {"frames": 4, "diagnostics_every": 1},
-    }
-    return catalogue.resolve("tbc", "appendix", over)
+    faster than the Appendix (0.01c), down 1.5 and back (helpers.tbc_coarse)."""
+    return catalogue.resolve("tbc", "appendix", tbc_coarse(mu))
 
 
 @pytest.mark.slow

@@ -153,7 +153,8 @@ def _curve_page(curves, title):
     for label, r, extra in curves:
         k = r["_k"]
         line, = axs.plot(r["_d"][:k + 1], r["_P"][:k + 1], lw=0.8, label=f"{label} loading")
-        axs.plot(r["_d"][k:], r["_P"][k:], lw=0.8, ls="--", color=line.get_color(), label=f"{label} unloading")
+        if len(r["_d"]) - k > 1:  # a loading-only run has no unloading branch
+            axs.plot(r["_d"][k:], r["_P"][k:], lw=0.8, ls="--", color=line.get_color(), label=f"{label} unloading")
         if extra is not None:
             axs.plot(extra[0], extra[1], "k:", lw=1.5, label=extra[2])
     axs.set_xlabel("indenter displacement delta (spacings)")

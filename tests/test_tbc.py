@@ -73,3 +73,13 @@ def test_coarse_columns_load_and_unload():
         p = x[body == k]
         d = np.linalg.norm(p[:, None] - p[None], axis=2) + 1e9 * np.eye(len(p))
         assert d.min(1).max() < 1.5
+
+
+def test_trend_change_is_the_largest_relative_change_from_the_smallest_x():
+    from sphbench.report.tbc import _change
+
+    pts = [(0.2, {"load_at_one_width": 0.5}), (0.0, {"load_at_one_width": 1.0}),
+           (0.1, {"load_at_one_width": 1.2}), (0.6, {"load_at_one_width": 2.0})]
+    assert _change(pts, None) == 1.0  # 2.0 / 1.0 - 1, the point at 0.6
+    assert _change(pts, 0.4) == -0.5  # within mu <= 0.4: -50% outweighs +20%
+    assert _change(pts[:1], None) is None

@@ -7,6 +7,9 @@ JSON keys (reports/tbc.json), lists in sweep order:
     mu, load_at_one_width_mu                 mu of the tbc_friction points and their load at one column width
     dissipated_energy_mu                     the load-unload loop's area (integral of P d delta, loading minus
                                              unloading) of each tbc_friction point
+    gap_load_change                          the largest relative change of the load at one width from the
+                                             smallest gap ratio (the thesis: a fall of up to 50% to w/t 0.2)
+    mu_load_change_to_0.4                    the same from mu 0 over 0 < mu <= 0.4 (the thesis: a rise of up to 25%)
     tbc_over_block_at_one_width              the tbc case's load at one column width over tbc_block's
     residual_load_ratio                      the tbc case (mu 0): mean load over the last 2% of the cycle (back at
                                              the start) over the peak load
@@ -143,6 +146,17 @@ def _mu(ds) -> float:
     return float(case.body(_settings(case).columns).array.mu)
 
 
+def _change(points, upto) -> float | None:
+    """The largest (by size) relative change of the load at one width from the sweep's
+    smallest x (gap ratio or mu) over the points with x <= upto (every point when None)."""
+    pts = sorted((x, r["load_at_one_width"]) for x, r in points if np.isfinite(r["load_at_one_width"]))
+    if len(pts) < 2:
+        return None
+    base = pts[0][1]
+    ch = [y / base - 1.0 for x, y in pts[1:] if upto is None or x <= upto + 1e-12]
+    return float(max(ch, key=abs)) if ch else None
+
+
 # ---------------------------------------------------------------- pages
 def _curve_page(curves, title):
     import matplotlib.pyplot as plt
@@ -272,6 +286,8 @@ def report(name: str, out_dir):
         "mu": [m for m, _ in mu_res],
         "load_at_one_width_mu": [r["load_at_one_width"] for _, r in mu_res],
         "dissipated_energy_mu": [r["loop_area"] for _, r in mu_res],
+        "gap_load_change": _change(gap_res, None),
+        "mu_load_change_to_0.4": _change(mu_res, 0.4),
         "tbc_over_block_at_one_width": (base["load_at_one_width"] / blk["load_at_one_width"]
                                         if base and blk else None),
         "residual_load_ratio": base["residual_load_ratio"] if base else None,

@@ -9,7 +9,7 @@ JSON keys (reports/tbc.json), lists in sweep order:
                                              unloading) of each tbc_friction point
     gap_load_change                          the largest relative change of the load at one width from the
                                              smallest gap ratio (the thesis: a fall of up to 50% to w/t 0.2)
-    mu_load_change_to_0.4                    the same from mu 0 over 0 < mu <= 0.4 (the thesis: a rise of up to 25%)
+    mu_load_change                           the same from mu 0 over 0 < mu <= 0.4 (the thesis: a rise of up to 25%)
     tbc_over_block_at_one_width              the tbc case's load at one column width over tbc_block's
     residual_load_ratio                      the tbc case (mu 0): mean load over the last 2% of the cycle (back at
                                              the start) over the peak load
@@ -287,7 +287,7 @@ def report(name: str, out_dir):
         "load_at_one_width_mu": [r["load_at_one_width"] for _, r in mu_res],
         "dissipated_energy_mu": [r["loop_area"] for _, r in mu_res],
         "gap_load_change": _change(gap_res, None),
-        "mu_load_change_to_0.4": _change(mu_res, 0.4),
+        "mu_load_change": _change(mu_res, 0.4),
         "tbc_over_block_at_one_width": (base["load_at_one_width"] / blk["load_at_one_width"]
                                         if base and blk else None),
         "residual_load_ratio": base["residual_load_ratio"] if base else None,

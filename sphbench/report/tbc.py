@@ -322,8 +322,7 @@ def report(name: str, out_dir):
                                      "A.15 load against indenter displacement: columns (mu 0, mu 0.2) and the solid "
                                      "block (Figs 7.5a, 7.7)"))
         save_page(pages, _curve_page([(f"tbc_friction mu {m:g}", r, None) for m, r in mu_res],
-                                     "A.15 load against indenter displacement at each inter-columnar mu, w/t 0.01 "
-                                     "(sweep tbc_friction; Fig. 7.7 shows mu 0 and 0.2)"))
+                                     "A.15 load against displacement at each mu, w/t 0.01 (tbc_friction; Fig. 7.7)"))
         save_page(pages, _curve_page([(f"tbc_gap w/t {g:g}", r, None) for g, r in gap_res],
                                      "A.15 loading to one column width at each gap ratio, mu 0 (sweep tbc_gap)"))
         for v, r, hz, hzb, err, eb in hertz_pages:

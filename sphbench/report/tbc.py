@@ -273,11 +273,19 @@ def report(name: str, out_dir):
     if not (tbc or block or hertz or gaps or fric):
         raise FileNotFoundError("no complete run of tbc, tbc_block, hertz_sphere or their sweeps: "
                                 "run `sphbench run hertz_sphere` (or tbc, tbc_block, `sphbench sweep tbc_gap`) first")
-    res = {f"tbc/{v}": analyse(ds) for v, ds in tbc.items()}
-    res.update({f"tbc_block/{v}": analyse(ds) for v, ds in block.items()})
-    res.update({f"hertz_sphere/{v}": analyse(ds) for v, ds in hertz.items()})
-    gap_res = [(_gap_ratio(ds), analyse(ds)) for _, ds in gaps]
-    mu_res = [(_mu(ds), analyse(ds)) for _, ds in fric]
+    seen = {}  # a sweep point with the case's own spec is the case's run: analysed once
+
+    def once(ds):
+        key = ds.encoding.get("source") or id(ds)
+        if key not in seen:
+            seen[key] = analyse(ds)
+        return seen[key]
+
+    res = {f"tbc/{v}": once(ds) for v, ds in tbc.items()}
+    res.update({f"tbc_block/{v}": once(ds) for v, ds in block.items()})
+    res.update({f"hertz_sphere/{v}": once(ds) for v, ds in hertz.items()})
+    gap_res = [(_gap_ratio(ds), once(ds)) for _, ds in gaps]
+    mu_res = [(_mu(ds), once(ds)) for _, ds in fric]
     base = res.get("tbc/appendix")
     blk = next((r for k, r in res.items() if k.startswith("tbc_block/")), None)
     out = {

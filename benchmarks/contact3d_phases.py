@@ -9,6 +9,11 @@ other jobs), median of --repeats calls each. With --threads above 1, CPU time ad
 
     python benchmarks/contact3d_phases.py                  # tbc, one thread
     python benchmarks/contact3d_phases.py --case tbc_large --repeats 3
+    python benchmarks/contact3d_phases.py --run results/tbc/appendix-*/run.nc --frame 20   # at peak load
+
+With --run, the state is a stored frame of a run of the case (positions, velocities, density,
+stress; the deviatoric stress and pressure from it) instead of t = 0: the stress update and
+the contact forces cost more once the columns are loaded.
 """
 from __future__ import annotations
 
@@ -21,6 +26,37 @@ import numba
 import numpy as np
 
 
+def _from_frame(sim, path, k):
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        st = sim.state
+        st.x[:] = ds.position.values[k]
+        st.v[:] = ds.velocity.values[k]
+        st.rho[:] = ds.density.values[k]
+        sig = ds.stress.values[k]
+        sim.t = float(ds.time.values[k])
+    p = -np.trace(sig, axis1=1, axis2=2) / 3.0
+    st.P[:] = p
+    st.S[:] = sig + p[:, None, None] * np.eye(3)
+    st.sig[:] = sig
+
+
+def _step_cpu(sim, diag, reps):
+    """CPU ms of one step (Simulation.advance), median over reps calls of 4 steps; a list
+    rebuild that a call asks for is made outside the timing."""
+    ts = []
+    while len(ts) < reps:
+        t0 = time.process_time()
+        done, _, code, _ = sim.advance(4, np.inf, diag)
+        dt = time.process_time() - t0
+        if done == 4:
+            ts.append(dt / 4)
+        if code == 1:
+            sim.rebuild(adapt=False)
+    return 1e3 * statistics.median(ts)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--case", default="tbc")
@@ -28,6 +64,8 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--run", default=None, help="a stored run.nc of the case: start from one of its frames")
+    ap.add_argument("--frame", type=int, default=-1, help="the frame of --run (default the last)")
     a = ap.parse_args()
     numba.set_num_threads(a.threads)
 
@@ -37,6 +75,8 @@ def main():
     from sphbench.physics import contact as C
 
     sim = Simulation(resolve(a.case, a.variant))
+    if a.run:
+        _from_frame(sim, a.run, a.frame)
     sim.rebuild()
     diag = np.zeros((8, len(sim.diag_cols)))
     sim.advance(1, np.inf, diag)
@@ -69,12 +109,12 @@ def main():
                                                     ex["c_nrm"], ex["c_nn"])),
         "tangents": cpu(lambda: C.tangent_frames3(ex["c_nrm"], ex["c_nn"], ex["c_tan"])),
         "contact_forces": cpu(lambda: C.contact_forces3(st.x, st.v, sc.m, dt, acc, ex["c_grp"], ex["c_nrm"],
-                                                        ex["c_tan"], ex["c_nn"], ex["c_start"], ex["c_index"],
-                                                        ex["c_par"])),
-        "step": cpu(lambda: sim.advance(4, np.inf, diag)) / 4,
+                                                        ex["c_tan"], ex["c_nn"], ex["c_start"], ex["c_mid"],
+                                                        ex["c_mir"], ex["c_index"], ex["c_f"], ex["c_par"])),
+        "step": _step_cpu(sim, diag, a.repeats),
         "kernel_list": cpu(lambda: neighbours.build_split(st.x, sc.body, sc.kernel_mask, 2.0 * sc.h + sim.skin,
                                                           sim._work), 3),
-        "contact_list": cpu(lambda: C.pair_list(st.x, sc.body, ct.cmask, ct.cutoff + sim.skin), 3),
+        "contact_list": cpu(lambda: C.pair_list(st.x, sc.body, ct.cmask, ct.cutoff + sim.skin, split=True), 3),
         "surface_flags": cpu(lambda: C.surface_flags3(st.x, ex["c_body"], ns, ni, 4.0 * sc.h ** 2, float(ct.full),
                                                       flag), 3),
         "rebuild": cpu(lambda: sim.rebuild(adapt=False), 3),

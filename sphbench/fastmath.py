@@ -11,3 +11,7 @@ class FastMathFlags(set):
         return "{" + ", ".join(repr(f) for f in sorted(self)) + "}"
 
     __str__ = __repr__
+
+
+# The flags of the pair loops (sphbench.stack explains them; contact.py's loops use them too)
+PAIR_FASTMATH = FastMathFlags({"reassoc", "contract", "arcp", "nsz"})

@@ -70,9 +70,7 @@ GENERATOR_REVISION = "2.3"
 # compiled code, so still the same for any thread count), contraction allows fused
 # multiply-adds, arcp x / y as x * (1 / y), nsz ignores the sign of zero. Not nnan or
 # ninf: a non-finite value must survive to the instability check.
-from .fastmath import FastMathFlags  # noqa: E402  (re-exported: generated modules import it from here)
-
-PAIR_FASTMATH = FastMathFlags({"reassoc", "contract", "arcp", "nsz"})
+from .fastmath import PAIR_FASTMATH, FastMathFlags  # noqa: E402,F401  (generated modules import both from here)
 
 # the arrays whose neighbour values pass 2 may read (besides the terms' own arrays)
 PASS2_ARRAYS = ("x", "v", "m", "rho", "cs", "sr2")

@@ -373,3 +373,49 @@ def test_shell_on_a_face_carries_the_penalty_sum_of_its_points():
     ds = Simulation(case).run(None).dataset
     assert ds.force_shell_z.values[-1] == pytest.approx(pen.sum(), rel=1e-12)
     assert abs(ds.force_shell_x.values[-1]) < 1e-12 and abs(ds.force_shell_y.values[-1]) < 1e-12
+
+
+def test_pairs_evaluated_once_equal_both_rows_and_any_thread_count():
+    """contact_forces3 evaluates each pair on its upper entry and hands the opposite to
+    the other particle: the forces equal the sum over every pair of both particles'
+    zones (zone_force3, evaluated here from Python), the total is zero to round-off and
+    the result is the same bit for bit on one thread and on all."""
+    import numba
+
+    from sphbench import catalogue
+    from tests.helpers import tbc_coarse
+
+    sim = Simulation(catalogue.resolve("tbc", "appendix", tbc_coarse(0.3)))
+    sim.rebuild()
+    diag = np.zeros((60, len(sim.diag_cols)))
+    sim.advance(60, np.inf, diag)  # the cap presses and the columns slide on each other
+    sim.rebuild()
+    st, sc = sim.state, sim.scene
+    e = st.extra
+    C.turn_normals3(st.x, e["c_flag"], e["c_own"], e["c_own0"], e["c_ref"], e["c_nrm"], e["c_nn"])
+    C.tangent_frames3(e["c_nrm"], e["c_nn"], e["c_tan"])
+    dt = 0.3
+    res = []
+    for threads in (1, numba.config.NUMBA_NUM_THREADS):
+        numba.set_num_threads(threads)
+        acc = np.zeros_like(st.x)
+        C.contact_forces3(st.x, st.v, sc.m, dt, acc, e["c_grp"], e["c_nrm"], e["c_tan"], e["c_nn"], e["c_start"],
+                          e["c_mid"], e["c_mir"], e["c_index"], e["c_f"], e["c_par"])
+        res.append(acc)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    np.testing.assert_array_equal(res[0], res[1])
+    want = np.zeros_like(st.x)
+    grp, par = e["c_grp"], e["c_par"]
+    start, idx = e["c_start"], e["c_index"]
+    for i in range(sc.n):
+        for j in idx[start[i]:start[i + 1]]:
+            if e["c_nn"][i] > 0 and par[grp[i], grp[j], C.P_ZONES] > 0:
+                want[i] -= C.zone_force3(i, j, st.x, st.v, sc.m, e["c_nrm"], e["c_tan"], e["c_nn"],
+                                         par[grp[i], grp[j]], dt)[:3]
+            if e["c_nn"][j] > 0 and par[grp[j], grp[i], C.P_ZONES] > 0:
+                want[i] += C.zone_force3(j, i, st.x, st.v, sc.m, e["c_nrm"], e["c_tan"], e["c_nn"],
+                                         par[grp[j], grp[i]], dt)[:3]
+    f = sc.m[:, None] * res[0]
+    assert np.abs(f).sum() > 0.05 and (np.abs(f[sc.group == 0]) > 0).any()  # in contact, columns too
+    np.testing.assert_allclose(f, want, rtol=0, atol=1e-13 * np.abs(want).max())
+    assert np.abs(f.sum(0)).max() < 1e-14 * np.abs(f).sum()

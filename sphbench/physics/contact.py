@@ -95,7 +95,8 @@ from pathlib import Path
 import numpy as np
 from numba import njit, prange
 
-from ..kernels import cubic_f
+from ..fastmath import PAIR_FASTMATH
+from ..kernels import cubic_f, cubic_f_sel
 from .base import Term
 
 SURFACE_FRACTION = 0.75
@@ -366,34 +367,39 @@ def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
             flag[i] = 0
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
 def own_normals3(x, body, flag, nstart, nidx, h, own):
     """Kernel-weighted normal (4.1) of every surface particle over all its same-body
     neighbours; zero where the sum has no open side (shorter than NORMAL_MIN of its
-    weights)."""
+    weights). The loop body has no branch (an entry of another body, beyond the
+    support or at r = 0 adds a zero), so it vectorises as pass 1 does (with its
+    fast-math flags: the same sums in a fixed order of partial sums)."""
     n = x.shape[0]
-    supp = 2.0 * h
+    supp2 = 4.0 * h * h
+    inv_h = 1.0 / h
     for i in prange(n):
         own[i, 0] = 0.0
         own[i, 1] = 0.0
         own[i, 2] = 0.0
         if flag[i] == 0:
             continue
+        bi = body[i]
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2]
         sx = 0.0
         sy = 0.0
         sz = 0.0
         sw = 0.0
         for k in range(nstart[i], nstart[i + 1]):
             j = nidx[k]
-            if body[j] != body[i]:
-                continue
-            dx = x[i, 0] - x[j, 0]
-            dy = x[i, 1] - x[j, 1]
-            dz = x[i, 2] - x[j, 2]
-            r = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if r == 0.0 or r >= supp:
-                continue
-            w = cubic_f(r / h) / r
+            dx = xi0 - x[j, 0]
+            dy = xi1 - x[j, 1]
+            dz = xi2 - x[j, 2]
+            r2 = dx * dx + dy * dy + dz * dz
+            ok = (r2 < supp2) & (r2 > 0.0) & (body[j] == bi)
+            r = math.sqrt(r2)
+            w = cubic_f_sel(r * inv_h) / r if ok else 0.0
             sx += dx * w
             sy += dy * w
             sz += dz * w
@@ -723,52 +729,77 @@ def zone_force3(a, b, x, v, m, nrm, tan, nn, par, dt):
 
 
 @njit(parallel=True, cache=True)
-def contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cidx, par):
-    """Add the 3D contact accelerations to acc (gather form; par by group)."""
+def contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cmid, cmir, cidx, cf, par):
+    """Add the 3D contact accelerations to acc, each pair evaluated once. The list's
+    rows are split (neighbours.build_split): on its upper entry k in row i a pair's
+    force on i (both particles' zones; par by group) is made, added to i and kept in
+    cf[:, k]; the lower entries of row j then subtract what their mirrors kept. The
+    two forces are opposite to the bit, and every particle's sum runs in the order of
+    its row whatever the thread count."""
     n = x.shape[0]
     for i in prange(n):
         fx = 0.0
         fy = 0.0
         fz = 0.0
-        for k in range(cstart[i], cstart[i + 1]):
+        for k in range(cmid[i], cstart[i + 1]):
             j = cidx[k]
+            px = 0.0
+            py = 0.0
+            pz = 0.0
             rx = x[j, 0] - x[i, 0]
             ry = x[j, 1] - x[i, 1]
             rz = x[j, 2] - x[i, 2]
             R = par[grp[i], grp[j], P_R]
             dxs = par[grp[i], grp[j], P_DX]
-            if rx * rx + ry * ry + rz * rz >= R * R + 2.0 * dxs * dxs:  # beyond every zone (a skin entry)
-                continue
-            if nn[i] > 0 and par[grp[i], grp[j], P_ZONES] > 0.0:
-                gx, gy, gz, gn = zone_force3(i, j, x, v, m, nrm, tan, nn, par[grp[i], grp[j]], dt)
-                fx -= gx
-                fy -= gy
-                fz -= gz
-            if nn[j] > 0 and par[grp[j], grp[i], P_ZONES] > 0.0:
-                gx, gy, gz, gn = zone_force3(j, i, x, v, m, nrm, tan, nn, par[grp[j], grp[i]], dt)
-                fx += gx
-                fy += gy
-                fz += gz
+            if rx * rx + ry * ry + rz * rz < R * R + 2.0 * dxs * dxs:  # else beyond every zone (a skin entry)
+                if nn[i] > 0 and par[grp[i], grp[j], P_ZONES] > 0.0:
+                    gx, gy, gz, gn = zone_force3(i, j, x, v, m, nrm, tan, nn, par[grp[i], grp[j]], dt)
+                    px -= gx
+                    py -= gy
+                    pz -= gz
+                if nn[j] > 0 and par[grp[j], grp[i], P_ZONES] > 0.0:
+                    gx, gy, gz, gn = zone_force3(j, i, x, v, m, nrm, tan, nn, par[grp[j], grp[i]], dt)
+                    px += gx
+                    py += gy
+                    pz += gz
+            cf[0, k] = px
+            cf[1, k] = py
+            cf[2, k] = pz
+            fx += px
+            fy += py
+            fz += pz
         acc[i, 0] += fx / m[i]
         acc[i, 1] += fy / m[i]
         acc[i, 2] += fz / m[i]
+    for j in prange(n):
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        for q in range(cstart[j], cmid[j]):
+            k = cmir[q]
+            fx += cf[0, k]
+            fy += cf[1, k]
+            fz += cf[2, k]
+        acc[j, 0] -= fx / m[j]
+        acc[j, 1] -= fy / m[j]
+        acc[j, 2] -= fz / m[j]
 
 
 @njit(cache=True)
-def contact_step3(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, own0, ref, nrm, tan, nn, cstart, cidx,
-                  par):
+def contact_step3(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, own0, ref, nrm, tan, nn, cstart, cmid,
+                  cmir, cidx, cf, par):
     """One 3D step of contact: own normals of the current positions, the normals
     turned with them and their tangents, then the forces."""
     own_normals3(x, body, flag, nstart, nidx, h, own)
     turn_normals3(x, flag, own, own0, ref, nrm, nn)
     tangent_frames3(nrm, nn, tan)
-    contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cidx, par)
+    contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cmid, cmir, cidx, cf, par)
 
 
 # ---------------------------------------------------------------- the term
 _SOURCE_HASH = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
 ARRAYS = ("c_body", "c_grp", "c_flag", "c_own", "c_nrm", "c_nn", "c_start", "c_index", "c_par")
-ARRAYS3 = ARRAYS + ("c_own0", "c_ref", "c_tan")
+ARRAYS3 = ARRAYS + ("c_own0", "c_ref", "c_tan", "c_mid", "c_mir", "c_f")
 
 
 class Contact(Term):
@@ -795,7 +826,7 @@ class Contact(Term):
     def step(self, ctx):
         if ctx.dim == 3:
             return ("contact_step3(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_own0, "
-                    "c_ref, c_nrm, c_tan, c_nn, c_start, c_index, c_par)")
+                    "c_ref, c_nrm, c_tan, c_nn, c_start, c_mid, c_mir, c_index, c_f, c_par)")
         return ("contact_step(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_nrm, c_nn, "
                 "c_start, c_index, c_par)")
 
@@ -817,12 +848,22 @@ class Contact(Term):
             out["c_own0"] = np.zeros((n, 6))
             out["c_ref"] = np.full(n, -1, np.int64)
             out["c_tan"] = np.zeros((n, NORMALS3, 6))
+            out["c_mid"] = np.zeros(n, np.int64)
+            out["c_mir"] = np.zeros(0, np.int64)
+            out["c_f"] = np.zeros((3, 0))
         return out
 
     def rebuild(self, sim) -> None:
         st, sc = sim.state, sim.scene
         ex = st.extra
-        start, index = pair_list(st.x, sc.body, self.cmask, self.cutoff + sim.skin)
+        if self.dim == 3:  # split rows: each pair evaluated once (contact_forces3)
+            start, index, mid, mir = pair_list(st.x, sc.body, self.cmask, self.cutoff + sim.skin, split=True)
+            ex["c_mid"] = mid
+            ex["c_mir"] = mir
+            if ex["c_f"].shape[1] < len(index):
+                ex["c_f"] = np.zeros((3, int(1.25 * len(index)) + 16))
+        else:
+            start, index = pair_list(st.x, sc.body, self.cmask, self.cutoff + sim.skin)
         ex["c_start"] = start
         ex["c_index"] = index
         if self.dim == 3:
@@ -852,11 +893,12 @@ def member_mask(case, gmask) -> np.ndarray:
     return mm
 
 
-def pair_list(x, body, cmask, cutoff):
-    """CSR list of the particle pairs of bodies in contact closer than cutoff."""
+def pair_list(x, body, cmask, cutoff, split=False):
+    """CSR list of the particle pairs of bodies in contact closer than cutoff; with
+    ``split``, its rows split into lower and upper parts (neighbours.build_split)."""
     from .. import neighbours
 
-    return neighbours.build(x, body, cmask, cutoff)
+    return neighbours.build_split(x, body, cmask, cutoff) if split else neighbours.build(x, body, cmask, cutoff)
 
 
 def _row(case, fields, Ea, Eb):

@@ -78,9 +78,13 @@ class State:
 # shell at sqrt(10) - 3 = 0.162 beyond the support 3 dx of h = 1.5 dx (a skin of 0.3 takes
 # in that shell of 8 neighbours: 36 list entries per lattice particle instead of 28), and
 # grows by half, up to 1.0, each time the kernel list lasted fewer than 12 steps (a fast
-# impact, where a build every few steps costs more than the extra pairs). It depends on
-# step counts only, so a run stays reproducible. Measured in benchmarks/README.md.
-AUTO_SKIN = {"start": 0.15, "grow": 1.5, "max": 1.0, "min_steps": 12}
+# impact, where a build every few steps costs more than the extra pairs). It shrinks back
+# by the same factor, down to its start, each time a list lasted more than 48 steps (the
+# motion has slowed: a list of 3D contact at skin 1.0 holds 4 times the pairs of one at
+# 0.15). A list that lasts L steps at skin s lasts 1.5 L at 1.5 s, so the two bounds, 4
+# apart, do not alternate. It depends on step counts only, so a run stays reproducible.
+# Measured in benchmarks/README.md and docs/CONTACT3D.md (Cost).
+AUTO_SKIN = {"start": 0.15, "grow": 1.5, "max": 1.0, "min_steps": 12, "max_steps": 48}
 
 # A step that moves some particle further than this fraction of h ends the run as unstable:
 # the CFL step moves a particle at most cfl h (its speed is below the signal speed), so only
@@ -139,9 +143,13 @@ class Simulation:
         """Build the lists on the current positions. ``adapt=False``: keep the skin (the
         bench's phase split rebuilds without stepping in between)."""
         sc = self.scene
-        if adapt and self.auto_skin and self.nlist is not None and self._since_build < AUTO_SKIN["min_steps"]:
-            # the lists lasted only a few steps: a wider skin (more pairs, fewer builds)
-            self.skin = min(self.skin * AUTO_SKIN["grow"], AUTO_SKIN["max"] * self.case.spacing)
+        if adapt and self.auto_skin and self.nlist is not None:
+            if self._since_build < AUTO_SKIN["min_steps"]:
+                # the lists lasted only a few steps: a wider skin (more pairs, fewer builds)
+                self.skin = min(self.skin * AUTO_SKIN["grow"], AUTO_SKIN["max"] * self.case.spacing)
+            elif self._since_build > AUTO_SKIN["max_steps"]:
+                # they last long: a narrower skin (fewer pairs in every step)
+                self.skin = max(self.skin / AUTO_SKIN["grow"], AUTO_SKIN["start"] * self.case.spacing)
         self._since_build = 0
         if sc.stack.total:
             self._reference_list()  # made once: a later call only refreshes the terms' lists

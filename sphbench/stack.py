@@ -62,7 +62,13 @@ GENERATOR_VERSION = "2"
 # (art_stress.tensile_part3) instead of numpy.linalg.eigh; 2D unchanged. A 300-step
 # tbc run (rebuilds every 50 steps) agrees with revision 2.2 to 5e-11 of the largest
 # velocity and 8e-12 of the largest stress.
-GENERATOR_REVISION = "2.3"
+# 2.4: 3D contact pairs evaluated once (split rows), branch-free own normals, the tensile
+# part in 3D in closed form (Jacobi rotations only where principal stresses are within
+# art_stress.GAP_MIN of their spread), and the automatic skin shrinks back when lists last
+# long (integrate.AUTO_SKIN). 300 tbc steps from the peak-load frame of a cycle (skin held
+# at 0.3, 28 rebuilds) agree with revision 2.3 to 1.1e-11 of the largest velocity and
+# 9e-12 of the largest stress.
+GENERATOR_REVISION = "2.4"
 
 
 # The pair loops are compiled with these LLVM fast-math flags: reassociation lets the

@@ -43,3 +43,20 @@ def test_tensile_part_hand_values():
     T = np.array([[3.0, 0.5, 0.1], [0.5, 2.0, 0.2], [0.1, 0.2, 1.0]])
     np.testing.assert_allclose(_ours(T, -0.3), -0.3 * T, rtol=1e-15)
     assert np.all(_ours(np.zeros((3, 3)), -0.3) == 0.0)
+
+
+@pytest.mark.parametrize("gap", [0.5, 0.1, 0.01, 1.5e-3, 1e-3, 1e-4, 1e-7])
+def test_close_principal_stresses_either_side_of_the_hand_over(gap):
+    """The closed form (gaps of at least art_stress.GAP_MIN of the spread) and the Jacobi
+    rotations below it both match eigh to round-off: a middle principal stress close to
+    either end, one or two of them tensile."""
+    rng = np.random.default_rng(11)
+    worst = 0.0
+    for k in range(400):
+        Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        lo, hi = -rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0)
+        mid = lo + gap * (hi - lo) if k % 2 else hi - gap * (hi - lo)
+        S = Q @ np.diag([lo, mid, hi]) @ Q.T
+        S = 0.5 * (S + S.T)
+        worst = max(worst, np.abs(_ours(S, -0.3) - _reference(S, -0.3)).max() / np.abs(S).max())
+    assert worst < 1e-14

@@ -129,6 +129,31 @@ def test_auto_skin_grows_only_when_the_lists_last_a_few_steps():
     assert fixed.skin == pytest.approx(0.3)
 
 
+def test_auto_skin_shrinks_back_when_the_lists_last_long():
+    """After a fast phase has widened the skin, a slow motion (lists that would last about
+    100 steps) narrows it back, step by step, towards its start; the narrower lists still
+    hold every pair within the support (the run's forces are checked by the other tests)."""
+    from sphbench.integrate import AUTO_SKIN, STATUS_REBUILD, Simulation
+    from tests.helpers import block_case
+
+    sim = Simulation(block_case(6, 6, velocity=[0.05, 0.0], steps=40))
+    sim.run()
+    grown = sim.skin
+    assert grown > 1.4 * AUTO_SKIN["start"]
+    diag = np.zeros((1000, len(sim.diag_cols)))
+    sim.advance(1, np.inf, diag)
+    dt = diag[0, sim.diag_cols.index("dt")]
+    sim.state.v[:] = [0.5 * AUTO_SKIN["start"] / (100 * dt), 0.0]  # half the start skin in 100 steps
+    sizes = []
+    for _ in range(600):
+        done, _, code, _ = sim.advance(1, np.inf, diag)
+        if code == STATUS_REBUILD:
+            sim.rebuild()
+            sizes.append(sim.skin)
+    assert sizes and sizes[-1] < grown and sizes == sorted(sizes, reverse=True)
+    assert sizes[-1] >= AUTO_SKIN["start"] - 1e-12
+
+
 @pytest.mark.parametrize("dim", [2, 3])
 def test_counts_are_the_row_lengths(dim):
     rng = np.random.default_rng(11)

@@ -19,6 +19,11 @@ from .base import Term
 # file changes (numba's cache of the generated step does not see the functions it calls)
 _SOURCE_HASH = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
 JACOBI_SWEEPS = 30  # a 3 x 3 symmetric matrix is diagonal to round-off after 4 or 5
+# tensile_part3's closed form divides by gaps between principal stresses: below this
+# fraction of their spread it hands over to Jacobi rotations. Measured against eigh
+# (tests/test_art_stress3.py): with gaps of 0.001 to 0.1 of the spread the closed form is
+# within 1e-15 of the largest stress, as with wide gaps
+GAP_MIN = 1e-3
 
 
 @njit(cache=True, inline="always")
@@ -42,20 +47,10 @@ def _vrot(vp, vq, s, tau):
 
 
 @njit(cache=True, inline="always")
-def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
-    """scale times the tensile part of the symmetric stress s (its positive principal
-    stresses on their directions, the rest 0), as (r00, r01, r02, r11, r12, r22). By
-    cyclic Jacobi rotations (eigenvalues to round-off, without the allocations and the
-    library call of numpy.linalg.eigh in a particle loop). When Gershgorin's discs lie
-    on one side of 0 no rotation is needed: all principal stresses <= 0 give 0, all
-    >= 0 give scale s."""
-    a0 = abs(s01)
-    a1 = abs(s02)
-    a2 = abs(s12)
-    if s00 + a0 + a1 <= 0.0 and s11 + a0 + a2 <= 0.0 and s22 + a1 + a2 <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    if s00 - a0 - a1 >= 0.0 and s11 - a0 - a2 >= 0.0 and s22 - a1 - a2 >= 0.0:
-        return scale * s00, scale * s01, scale * s02, scale * s11, scale * s12, scale * s22
+def _tensile_jacobi3(s00, s01, s02, s11, s12, s22, scale):
+    """tensile_part3 by cyclic Jacobi rotations (eigenvalues to round-off, without the
+    allocations and the library call of numpy.linalg.eigh in a particle loop): where
+    two principal stresses are close."""
     d0, d1, d2 = s00, s11, s22
     o01, o02, o12 = s01, s02, s12
     v00, v01, v02 = 1.0, 0.0, 0.0
@@ -93,6 +88,65 @@ def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
             e0 * v10 * v10 + e1 * v11 * v11 + e2 * v12 * v12,
             e0 * v10 * v20 + e1 * v11 * v21 + e2 * v12 * v22,
             e0 * v20 * v20 + e1 * v21 * v21 + e2 * v22 * v22)
+
+
+@njit(cache=True, inline="always")
+def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
+    """scale times the tensile part of the symmetric stress s (its positive principal
+    stresses on their directions, the rest 0), as (r00, r01, r02, r11, r12, r22).
+
+    When Gershgorin's discs lie on one side of 0 nothing is solved: all principal
+    stresses <= 0 give 0, all >= 0 give scale s. Otherwise the principal stresses
+    l1 >= l2 >= l3 come in closed form (the trigonometric solution of the cubic) and
+    the tensile part without eigenvectors, from the projectors
+    P_k = prod_{j != k} (s - l_j I) / (l_k - l_j): one tensile, l1 P1; two, s - l3 P3.
+    Both are accurate to round-off while the principal stresses they divide by are
+    apart by at least GAP_MIN of their spread; closer ones go to Jacobi rotations
+    (_tensile_jacobi3), which need no gap."""
+    a0 = abs(s01)
+    a1 = abs(s02)
+    a2 = abs(s12)
+    if s00 + a0 + a1 <= 0.0 and s11 + a0 + a2 <= 0.0 and s22 + a1 + a2 <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if s00 - a0 - a1 >= 0.0 and s11 - a0 - a2 >= 0.0 and s22 - a1 - a2 >= 0.0:
+        return scale * s00, scale * s01, scale * s02, scale * s11, scale * s12, scale * s22
+    q = (s00 + s11 + s22) / 3.0
+    b00 = s00 - q
+    b11 = s11 - q
+    b22 = s22 - q
+    off = s01 * s01 + s02 * s02 + s12 * s12
+    p = math.sqrt((b00 * b00 + b11 * b11 + b22 * b22 + 2.0 * off) / 6.0)
+    det = b00 * (b11 * b22 - s12 * s12) - s01 * (s01 * b22 - s12 * s02) + s02 * (s01 * s12 - b11 * s02)
+    r = 0.5 * det / (p * p * p)
+    r = min(max(r, -1.0), 1.0)
+    phi = math.acos(r) / 3.0
+    l1 = q + 2.0 * p * math.cos(phi)
+    l3 = q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
+    l2 = 3.0 * q - l1 - l3
+    if l1 <= 0.0:  # what Gershgorin's discs could not tell
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if l3 >= 0.0:
+        return scale * s00, scale * s01, scale * s02, scale * s11, scale * s12, scale * s22
+    spread = l1 - l3
+    if min(l1 - l2, l2 - l3) < GAP_MIN * spread:
+        return _tensile_jacobi3(s00, s01, s02, s11, s12, s22, scale)
+    # s^2, then M = (s - a I)(s - b I) = s^2 - (a + b) s + a b I for the two others
+    q00 = s00 * s00 + off - s12 * s12
+    q11 = s11 * s11 + off - s02 * s02
+    q22 = s22 * s22 + off - s01 * s01
+    q01 = s00 * s01 + s01 * s11 + s02 * s12
+    q02 = s00 * s02 + s01 * s12 + s02 * s22
+    q12 = s01 * s02 + s11 * s12 + s12 * s22
+    if l2 <= 0.0:  # one tensile: l1 P1
+        a, b, f = l2, l3, scale * l1 / ((l1 - l2) * (l1 - l3))
+        c = 0.0
+    else:  # two: s - l3 P3
+        a, b, f = l1, l2, -scale * l3 / ((l3 - l1) * (l3 - l2))
+        c = scale
+    ab = a + b
+    pr = a * b
+    return (c * s00 + f * (q00 - ab * s00 + pr), c * s01 + f * (q01 - ab * s01), c * s02 + f * (q02 - ab * s02),
+            c * s11 + f * (q11 - ab * s11 + pr), c * s12 + f * (q12 - ab * s12), c * s22 + f * (q22 - ab * s22 + pr))
 
 
 @dataclass

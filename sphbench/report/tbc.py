@@ -10,6 +10,9 @@ JSON keys (reports/tbc.json), lists in sweep order:
     gap_load_change                          the largest relative change of the load at one width from the
                                              smallest gap ratio (the thesis: a fall of up to 50% to w/t 0.2)
     mu_load_change                           the same from mu 0 over 0 < mu <= 0.4 (the thesis: a rise of up to 25%)
+    mu_recommended, load_at_one_width_mu_recommended, mu_load_change_recommended
+                                             the same for the sweep tbc_friction_quadratic: the scheme recommended
+                                             for slender bodies (total form, quadratic fit), loading only
     tbc_over_block_at_one_width              the tbc case's load at one column width over tbc_block's
     residual_load_ratio                      the tbc case (mu 0): mean load over the last 2% of the cycle (back at
                                              the start) over the peak load
@@ -23,7 +26,8 @@ JSON keys (reports/tbc.json), lists in sweep order:
                                              hertz_sphere_error_block_variants)
     particles, cycle_wall_seconds, cycle_particle_steps_per_second   of the tbc case's run
     runs                                     per run (the cases' variants, then the sweep points, named
-                                             tbc_gap/w_t=<g>, tbc_friction/mu=<m>): peak load, load at one
+                                             tbc_gap/w_t=<g>, tbc_friction/mu=<m>, tbc_friction_quadratic/mu=<m>):
+                                             peak load, load at one
                                              width, residual ratio, loop area
 Loads are the contact force on the indenter (the force_indenter_<axis> of the run, the indenter's particles'
 sum of m a before its velocity is prescribed); the displacement is the prescribed motion integrated from the
@@ -263,14 +267,16 @@ def _views_page(ds, r, title):
     return fig
 
 
-@register("tbc", settings=Settings, cases=["tbc", "tbc_block", "hertz_sphere"], sweeps=["tbc_gap", "tbc_friction"])
+@register("tbc", settings=Settings, cases=["tbc", "tbc_block", "hertz_sphere"],
+          sweeps=["tbc_gap", "tbc_friction", "tbc_friction_quadratic"])
 def report(name: str, out_dir):
     tbc = catalogue_runs("tbc")
     block = catalogue_runs("tbc_block")
     hertz = catalogue_runs("hertz_sphere")
     gaps = sweep_runs("tbc_gap")
     fric = sweep_runs("tbc_friction")
-    if not (tbc or block or hertz or gaps or fric):
+    fric_q = sweep_runs("tbc_friction_quadratic")
+    if not (tbc or block or hertz or gaps or fric or fric_q):
         raise FileNotFoundError("no complete run of tbc, tbc_block, hertz_sphere or their sweeps: "
                                 "run `sphbench run hertz_sphere` (or tbc, tbc_block, `sphbench sweep tbc_gap`) first")
     seen = {}  # a sweep point with the case's own spec is the case's run: analysed once
@@ -286,6 +292,7 @@ def report(name: str, out_dir):
     res.update({f"hertz_sphere/{v}": once(ds) for v, ds in hertz.items()})
     gap_res = [(_gap_ratio(ds), once(ds)) for _, ds in gaps]
     mu_res = [(_mu(ds), once(ds)) for _, ds in fric]
+    mu_q = [(_mu(ds), once(ds)) for _, ds in fric_q]
     base = res.get("tbc/appendix")
     blk = next((r for k, r in res.items() if k.startswith("tbc_block/")), None)
     out = {
@@ -296,6 +303,9 @@ def report(name: str, out_dir):
         "dissipated_energy_mu": [r["loop_area"] for _, r in mu_res],
         "gap_load_change": _change(gap_res, None),
         "mu_load_change": _change(mu_res, 0.4),
+        "mu_recommended": [m for m, _ in mu_q],
+        "load_at_one_width_mu_recommended": [r["load_at_one_width"] for _, r in mu_q],
+        "mu_load_change_recommended": _change(mu_q, 0.4),
         "tbc_over_block_at_one_width": (base["load_at_one_width"] / blk["load_at_one_width"]
                                         if base and blk else None),
         "residual_load_ratio": base["residual_load_ratio"] if base else None,
@@ -322,7 +332,8 @@ def report(name: str, out_dir):
             out["hertz_sphere_error"], out["hertz_sphere_error_block"] = err, eb
         out["hertz_sphere_error_variants"][v] = err
         out["hertz_sphere_error_block_variants"][v] = eb
-    swept = [(f"tbc_gap/w_t={g:g}", r) for g, r in gap_res] + [(f"tbc_friction/mu={m:g}", r) for m, r in mu_res]
+    swept = ([(f"tbc_gap/w_t={g:g}", r) for g, r in gap_res] + [(f"tbc_friction/mu={m:g}", r) for m, r in mu_res]
+             + [(f"tbc_friction_quadratic/mu={m:g}", r) for m, r in mu_q])
     out["runs"] = {k: {q: val for q, val in r.items() if not q.startswith("_")} for k, r in [*res.items(), *swept]}
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
@@ -331,6 +342,9 @@ def report(name: str, out_dir):
                                      "block (Figs 7.5a, 7.7)"))
         save_page(pages, _curve_page([(f"tbc_friction mu {m:g}", r, None) for m, r in mu_res],
                                      "A.15 load against displacement at each mu, w/t 0.01 (tbc_friction; Fig. 7.7)"))
+        save_page(pages, _curve_page([(f"tbc_friction_quadratic mu {m:g}", r, None) for m, r in mu_q],
+                                     "A.15 loading to one column width at each mu, w/t 0.01, the total form with the "
+                                     "quadratic fit (tbc_friction_quadratic)"))
         save_page(pages, _curve_page([(f"tbc_gap w/t {g:g}", r, None) for g, r in gap_res],
                                      "A.15 loading to one column width at each gap ratio, mu 0 (sweep tbc_gap)"))
         for v, r, hz, hzb, err, eb in hertz_pages:
@@ -343,5 +357,8 @@ def report(name: str, out_dir):
                                      "loop area against mu (w/t 0.01)"))
         for v, ds in tbc.items():
             save_page(pages, _views_page(ds, res[f"tbc/{v}"], f"tbc/{v}: columns at peak load (Fig. 7.4)"))
+        for (m, r), (_, ds) in zip(mu_q, fric_q):
+            save_page(pages, _views_page(ds, r, f"tbc_friction_quadratic mu {m:g} (total form, quadratic fit): columns "
+                                                f"at the deepest point of its loading (Fig. 7.4)"))
     js = write_json(out_dir / f"{name}.json", out)
     return pdf, js

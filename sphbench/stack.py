@@ -68,7 +68,14 @@ GENERATOR_VERSION = "2"
 # long (integrate.AUTO_SKIN). 300 tbc steps from the peak-load frame of a cycle (skin held
 # at 0.3, 28 rebuilds) agree with revision 2.3 to 1.1e-11 of the largest velocity and
 # 9e-12 of the largest stress.
-GENERATOR_REVISION = "2.4"
+# 2.5: the 3D closed form works on the stress scaled by a power of two (its largest entry
+# near 1): the same to the bit as 2.4 where 2.4's numbers stayed in range (20,000 random
+# stresses; the stress update on a tbc state of step 1,000). Where p^3 was subnormal, in
+# stresses below about 1e-103 (the numerical precursor of the wave in the far columns of
+# the A.15 cycle), 2.4 was inexact, and NaN once p^3 was 0: the cycle ended at step 1,206.
+# The precursor grows into the wave, so 2.4's error there grew with it: by step 1,000 the
+# two differ by 3% of the largest velocity.
+GENERATOR_REVISION = "2.5"
 
 
 # The pair loops are compiled with these LLVM fast-math flags: reassociation lets the

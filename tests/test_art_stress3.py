@@ -60,3 +60,38 @@ def test_close_principal_stresses_either_side_of_the_hand_over(gap):
         S = 0.5 * (S + S.T)
         worst = max(worst, np.abs(_ours(S, -0.3) - _reference(S, -0.3)).max() / np.abs(S).max())
     assert worst < 1e-14
+
+
+@pytest.mark.parametrize("size", [1e-300, 1e-200, 1e-110, 1e-40, 1e40, 1e150, 1e300])
+def test_tiny_and_huge_stresses_scale_with_the_stress(size):
+    """The tensile part is homogeneous: stresses of any magnitude, down to those of a wave's
+    front arriving in a far column (1e-110, whose p^3 underflowed to 0 and gave NaN before),
+    give size times the tensile part of the same stress at size 1, finite and to round-off."""
+    rng = np.random.default_rng(5)
+    for k in range(200):
+        Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        S = Q @ np.diag([-rng.uniform(0.5, 2.0), rng.uniform(-1.0, 1.0), rng.uniform(0.5, 2.0)]) @ Q.T
+        S = 0.5 * (S + S.T)
+        r = _ours(size * S, -0.3)
+        assert np.isfinite(r).all()
+        np.testing.assert_allclose(r / size, _reference(S, -0.3), rtol=0, atol=1e-14 * np.abs(S).max())
+
+
+def test_the_far_columns_stresses_of_a_tbc_cycle():
+    """Stresses of particle 8333 at step 1206 of the A.15 cycle (generator revision 2.4 gave NaN)."""
+    S = np.array([[4.4531720268558164e-110, -6.468373600144461e-112, 8.66877236583767e-111],
+                  [-6.468373600144461e-112, 4.401458981526077e-110, -1.0149846119370095e-110],
+                  [8.66877236583767e-111, -1.0149846119370095e-110, -8.854631008381892e-110]])
+    np.testing.assert_allclose(_ours(S, -0.3), _reference(S, -0.3), rtol=0, atol=1e-14 * np.abs(S).max())
+
+
+def test_scaling_leaves_the_in_range_values_to_the_bit():
+    """The power-of-two scaling changes no bit where nothing under- or overflows: the closed
+    form on 2^k s equals 2^k times the closed form on s exactly."""
+    rng = np.random.default_rng(9)
+    for k in range(300):
+        S = rng.normal(size=(3, 3))
+        S = 0.5 * (S + S.T)
+        a = _ours(S, -0.3)
+        for e in (-60, -7, 13):
+            assert np.array_equal(_ours(np.ldexp(S, e), -0.3), np.ldexp(a, e))

@@ -110,13 +110,30 @@ def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if s00 - a0 - a1 >= 0.0 and s11 - a0 - a2 >= 0.0 and s22 - a1 - a2 >= 0.0:
         return scale * s00, scale * s01, scale * s02, scale * s11, scale * s12, scale * s22
-    q = (s00 + s11 + s22) / 3.0
-    b00 = s00 - q
-    b11 = s11 - q
-    b22 = s22 - q
-    off = s01 * s01 + s02 * s02 + s12 * s12
+    # the closed form on s scaled by a power of two near 1 / its largest entry (and the
+    # scale by its inverse): every operation below is then the same to the bit as on s
+    # itself, but p^3 and the squares cannot underflow (stresses of 1e-110, a wave's
+    # front arriving in a far column, gave p^3 = 0 and NaN) or overflow
+    big = max(max(abs(s00), abs(s11)), max(abs(s22), max(a0, max(a1, a2))))
+    if big < 1e-290:  # subnormal territory: rotations, which take ratios only
+        return _tensile_jacobi3(s00, s01, s02, s11, s12, s22, scale)
+    e = math.frexp(big)[1]
+    c2 = math.ldexp(1.0, -e)
+    # new names, not the arguments reassigned: numba inlines this function (inline="always")
+    u00 = s00 * c2
+    u01 = s01 * c2
+    u02 = s02 * c2
+    u11 = s11 * c2
+    u12 = s12 * c2
+    u22 = s22 * c2
+    sc = scale * math.ldexp(1.0, e)
+    q = (u00 + u11 + u22) / 3.0
+    b00 = u00 - q
+    b11 = u11 - q
+    b22 = u22 - q
+    off = u01 * u01 + u02 * u02 + u12 * u12
     p = math.sqrt((b00 * b00 + b11 * b11 + b22 * b22 + 2.0 * off) / 6.0)
-    det = b00 * (b11 * b22 - s12 * s12) - s01 * (s01 * b22 - s12 * s02) + s02 * (s01 * s12 - b11 * s02)
+    det = b00 * (b11 * b22 - u12 * u12) - u01 * (u01 * b22 - u12 * u02) + u02 * (u01 * u12 - b11 * u02)
     r = 0.5 * det / (p * p * p)
     r = min(max(r, -1.0), 1.0)
     phi = math.acos(r) / 3.0
@@ -126,27 +143,27 @@ def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
     if l1 <= 0.0:  # what Gershgorin's discs could not tell
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if l3 >= 0.0:
-        return scale * s00, scale * s01, scale * s02, scale * s11, scale * s12, scale * s22
+        return sc * u00, sc * u01, sc * u02, sc * u11, sc * u12, sc * u22
     spread = l1 - l3
     if min(l1 - l2, l2 - l3) < GAP_MIN * spread:
-        return _tensile_jacobi3(s00, s01, s02, s11, s12, s22, scale)
+        return _tensile_jacobi3(u00, u01, u02, u11, u12, u22, sc)
     # s^2, then M = (s - a I)(s - b I) = s^2 - (a + b) s + a b I for the two others
-    q00 = s00 * s00 + off - s12 * s12
-    q11 = s11 * s11 + off - s02 * s02
-    q22 = s22 * s22 + off - s01 * s01
-    q01 = s00 * s01 + s01 * s11 + s02 * s12
-    q02 = s00 * s02 + s01 * s12 + s02 * s22
-    q12 = s01 * s02 + s11 * s12 + s12 * s22
+    q00 = u00 * u00 + off - u12 * u12
+    q11 = u11 * u11 + off - u02 * u02
+    q22 = u22 * u22 + off - u01 * u01
+    q01 = u00 * u01 + u01 * u11 + u02 * u12
+    q02 = u00 * u02 + u01 * u12 + u02 * u22
+    q12 = u01 * u02 + u11 * u12 + u12 * u22
     if l2 <= 0.0:  # one tensile: l1 P1
-        a, b, f = l2, l3, scale * l1 / ((l1 - l2) * (l1 - l3))
+        a, b, f = l2, l3, sc * l1 / ((l1 - l2) * (l1 - l3))
         c = 0.0
     else:  # two: s - l3 P3
-        a, b, f = l1, l2, -scale * l3 / ((l3 - l1) * (l3 - l2))
-        c = scale
+        a, b, f = l1, l2, -sc * l3 / ((l3 - l1) * (l3 - l2))
+        c = sc
     ab = a + b
     pr = a * b
-    return (c * s00 + f * (q00 - ab * s00 + pr), c * s01 + f * (q01 - ab * s01), c * s02 + f * (q02 - ab * s02),
-            c * s11 + f * (q11 - ab * s11 + pr), c * s12 + f * (q12 - ab * s12), c * s22 + f * (q22 - ab * s22 + pr))
+    return (c * u00 + f * (q00 - ab * u00 + pr), c * u01 + f * (q01 - ab * u01), c * u02 + f * (q02 - ab * u02),
+            c * u11 + f * (q11 - ab * u11 + pr), c * u12 + f * (q12 - ab * u12), c * u22 + f * (q22 - ab * u22 + pr))
 
 
 @dataclass

@@ -206,7 +206,7 @@ R[i, 0, 0] = cc * r1 + ss * r2_
 R[i, 1, 1] = ss * r1 + cc * r2_
 R[i, 0, 1] = cs_ * (r1 - r2_)
 R[i, 1, 0] = R[i, 0, 1]"""
-        # principal frame by Jacobi rotations (tensile_part3)
+        # the tensile part in closed form, Jacobi rotations where principal stresses are close (tensile_part3)
         return """r00, r01, r02, r11, r12, r22 = tensile_part3(s00, s01, s02, s11, s12, s22, -P_eps * irho2)
 R[i, 0, 0] = r00
 R[i, 0, 1] = r01

@@ -27,7 +27,8 @@ JSON keys (reports/tbc.json), lists in sweep order:
     particles, cycle_wall_seconds, cycle_particle_steps_per_second   of the tbc case's run
     runs                                     per run (the cases' variants, then the sweep points, named
                                              tbc_gap/w_t=<g>, tbc_friction/mu=<m>, tbc_friction_quadratic/mu=<m>):
-                                             peak load, load at one
+                                             peak load and its depth, load at depths 1 and 1.5
+                                             (load_at_depth_1, load_at_depth_1_5), load at one
                                              width, residual ratio, loop area
 Loads are the contact force on the indenter (the force_indenter_<axis> of the run, the indenter's particles'
 sum of m a before its velocity is prescribed); the displacement is the prescribed motion integrated from the
@@ -87,8 +88,11 @@ def analyse(ds) -> dict:
     d = displacement(case, t)
     k = int(np.argmax(d))
     load, unload = slice(0, k + 1), slice(k, None)
-    near = np.abs(d[load] - s.column_width) < 0.1
-    at_width = float(P[load][near].mean()) if near.any() else float("nan")
+    def at(depth):  # the mean load on loading within 0.1 spacings of a depth
+        near = np.abs(d[load] - depth) < 0.1
+        return float(P[load][near].mean()) if near.any() else float("nan")
+
+    at_width = at(s.column_width)
     peak = float(np.max(P[load])) if k > 0 else float("nan")
     tail = t >= t[-1] - 0.02 * (t[-1] - t[0])
     back = bool(d[-1] < 0.05 * max(d[k], 1e-12))
@@ -98,6 +102,8 @@ def analyse(ds) -> dict:
         "steps": int(ds.attrs.get("steps", 0)), "wall_seconds": float(ds.attrs.get("wall_seconds", float("nan"))),
         "status": ds.attrs.get("status"), "peak_load": peak, "depth_reached": float(d[k]),
         "load_at_one_width": at_width,
+        "load_at_depth_1": at(1.0), "load_at_depth_1_5": at(1.5),
+        "peak_depth": float(d[load][int(np.argmax(P[load]))]) if k > 0 else float("nan"),
         "residual_load_ratio": float(P[tail].mean() / peak) if back and peak > 0 else float("nan"),
         "loop_area": area,
         "_t": t, "_d": d, "_P": P, "_k": k,

@@ -216,18 +216,21 @@ def warn_engine(name: str, runs: dict) -> None:
 
 
 def _stand_in(name: str, variant, key: str):
-    """The latest complete non-sweep run of a variant, with a warning that it is not
-    the catalogue's setting (None when there is none)."""
-    for p, a in reversed(list(_scan(name))):
-        if a.get("status") != "complete" or (a.get("variant", "") or None) != variant:
-            continue
-        ds = load(p)
-        if ds is not None and not ds.attrs.get("sweep"):
-            print(f"warning: {name}/{key}: no run of the catalogue's spec; reporting {p.parent.name}, "
-                  f"run with other settings (`sphbench run {name}"
-                  f"{'' if variant is None else ' --variant ' + variant}` makes the catalogue's)",
-                  file=sys.stderr)
-            return ds
+    """The latest complete non-sweep run of a variant, failing that its latest unstable
+    one (its frames up to the last good one, as a catalogue run's are reported), with a
+    warning that it is not the catalogue's setting (None when there is none)."""
+    found = list(reversed(list(_scan(name))))
+    for status in REPORT_STATUSES:
+        for p, a in found:
+            if a.get("status") != status or (a.get("variant", "") or None) != variant:
+                continue
+            ds = load(p)
+            if ds is not None and not ds.attrs.get("sweep"):
+                print(f"warning: {name}/{key}: no run of the catalogue's spec; reporting {p.parent.name}, "
+                      f"run with other settings{'' if status == 'complete' else ', ' + status} (`sphbench run {name}"
+                      f"{'' if variant is None else ' --variant ' + variant}` makes the catalogue's)",
+                      file=sys.stderr)
+                return ds
     return None
 
 

@@ -67,3 +67,24 @@ def test_contact_parameters_of_a_kernel_interaction_do_not_change_the_hash():
     assert spec_hash(k) == spec_hash(resolve("rubber_rings", "stress_n6", {"interactions": {"0": {"stiffness": 7.0}}}))
     c = resolve("penalty_bounce", "penalty")
     assert spec_hash(c) != spec_hash(resolve("penalty_bounce", "penalty", {"interactions": {"0": {"stiffness": 7.0}}}))
+
+
+def test_an_unstable_experiment_stands_in_when_no_complete_one_exists(tmp_path, capsys):
+    """With no run of the catalogue's spec and no complete experiment, the latest unstable
+    experiment is reported (its frames up to the last good one), with a warning that says so;
+    a complete experiment is preferred to it."""
+    from sphbench.catalogue import resolve
+    from sphbench.runs import catalogue_runs
+    from sphbench.runner import run_case
+
+    spec = tmp_path / "unstable_probe.toml"
+    spec.write_text(block_toml("unstable_probe", size=6.0, steps=4, frames=2, more="[variants.a]\n"))
+    bad = resolve(str(spec), "a", {"time": {"steps": 400, "dt": 30.0, "allow_unstable_dt": True},
+                                   "output": {"frames": 400}, "physics": {"viscosity": None},
+                                   "bodies": {"0": {"velocity": [0.3, -0.2], "spin": 0.05}}})
+    assert run_case(bad).result.status == "unstable"
+    got = catalogue_runs(str(spec))
+    assert got["a"].attrs["status"] == "unstable"
+    assert "other settings, unstable" in capsys.readouterr().err
+    run_case(resolve(str(spec), "a", {"time": {"steps": 6}}))
+    assert catalogue_runs(str(spec))["a"].attrs["status"] == "complete"

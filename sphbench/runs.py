@@ -219,7 +219,7 @@ def _stand_in(name: str, variant, key: str):
     """The latest complete non-sweep run of a variant, failing that its latest unstable
     one (its frames up to the last good one, as a catalogue run's are reported), with a
     warning that it is not the catalogue's setting (None when there is none)."""
-    found = list(reversed(list(_scan(name))))
+    found = list(_scan(name))[::-1]  # latest first
     for status in REPORT_STATUSES:
         for p, a in found:
             if a.get("status") != status or (a.get("variant", "") or None) != variant:

@@ -93,7 +93,8 @@ def analyse(ds) -> dict:
         return float(P[load][near].mean()) if near.any() else float("nan")
 
     at_width = at(s.column_width)
-    peak = float(np.max(P[load])) if k > 0 else float("nan")
+    kp = int(np.argmax(P[load]))  # the peak of the loading
+    peak = float(P[load][kp]) if k > 0 else float("nan")
     tail = t >= t[-1] - 0.02 * (t[-1] - t[0])
     back = bool(d[-1] < 0.05 * max(d[k], 1e-12))
     area = float(np.trapezoid(P[load], d[load]) - np.trapezoid(P[unload][::-1], d[unload][::-1])) if back else float("nan")
@@ -103,7 +104,7 @@ def analyse(ds) -> dict:
         "status": ds.attrs.get("status"), "peak_load": peak, "depth_reached": float(d[k]),
         "load_at_one_width": at_width,
         "load_at_depth_1": at(1.0), "load_at_depth_1_5": at(1.5),
-        "peak_depth": float(d[load][int(np.argmax(P[load]))]) if k > 0 else float("nan"),
+        "peak_depth": float(d[load][kp]) if k > 0 else float("nan"),
         "residual_load_ratio": float(P[tail].mean() / peak) if back and peak > 0 else float("nan"),
         "loop_area": area,
         "_t": t, "_d": d, "_P": P, "_k": k,

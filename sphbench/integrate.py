@@ -16,7 +16,7 @@ from numba import njit
 
 from . import neighbours, store
 from .catalogue import spec_hash, spec_toml
-from .scene import Scene, build_scene
+from .scene import Scene, build_scene, rigid_members
 from .spec import Case
 from .physics.base import Term
 from .stack import diag_columns
@@ -128,6 +128,17 @@ class Simulation:
         self.F = np.zeros((self.scene.dim, 1))
         self._work: dict = {}  # buffers the rebuilt lists reuse (neighbours._room, _entries)
         self.xref = None
+        # the kernel list's member mask: the kernel mask without the pairs inside members
+        # that their conditions move rigidly (scene.rigid_members), whose pairs add exactly
+        # zero; kept where a term reads those rows (2D contact's normals) or the list is
+        # the total form's reference list (its correction needs every pair)
+        self.rigid = np.zeros(len(self.scene.body_names), bool)
+        if not (self.scene.stack.total or any(t.reads_rigid_rows for t in self.scene.stack.terms)):
+            self.rigid = rigid_members(self.scene)
+        self.list_mask = np.array(self.scene.kernel_mask, bool)
+        held = np.flatnonzero(self.rigid)
+        self.list_mask[held, held] = False
+        self.rigid_cache: dict = {}  # what a term worked out once from the rigid members' rows
         # lists that follow the motion, rebuilt when a particle has moved half the skin: the
         # kernel list (not in the total form, whose list is that of t = 0) and a term's own
         # (contact)
@@ -158,12 +169,12 @@ class Simulation:
             # the lists and the per-entry arrays reuse their memory from one build to the
             # next (neighbours._room): every entry is written before it is read
             if sc.stack.split:  # rows [lower | upper]: pass 2 evaluates each pair once (stack.py)
-                start, idx, mid, mir = neighbours.build_split(self.state.x, sc.body, sc.kernel_mask, cutoff,
+                start, idx, mid, mir = neighbours.build_split(self.state.x, sc.body, self.list_mask, cutoff,
                                                               self._work)
                 self.nlist, self.nsplit = (start, idx), (mid, mir)
                 self.F = self._entries("F", sc.dim, len(idx))  # each pair's share for j, m_i f_ij
             else:
-                self.nlist = neighbours.build(self.state.x, sc.body, sc.kernel_mask, cutoff, self._work)
+                self.nlist = neighbours.build(self.state.x, sc.body, self.list_mask, cutoff, self._work)
                 self.nsplit = None
             self.pw = self._entries("pw", 2, len(self.nlist[1]))  # per-entry kernel cache, gr and fw (stack.py)
             self.rebuilds += 1
@@ -475,7 +486,7 @@ class Simulation:
         start, _ = neighbours.build(sc.x, sc.body, mask, 2.0 * sc.h)
         # the kernel list holds every kernel pair within 2h + skin, built on the positions
         # the check reads: where every checked pair is one, it has the counts
-        self._cross_in_list = not (mask & ~np.asarray(sc.kernel_mask, bool)).any()
+        self._cross_in_list = not (mask & ~self.list_mask).any()
         return mask, np.diff(start), CROSSING_FRACTION * full_count(sc.dim, self.case.kernel.h_over_dx)
 
     # ------------------------------------------------------------ checkpoints

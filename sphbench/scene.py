@@ -247,6 +247,30 @@ def _warn_once(case: Case, line: str) -> None:
         print(f"warning: {label}: {line}", file=sys.stderr)
 
 
+def rigid_members(sc: "Scene") -> np.ndarray:
+    """(members,) True for a member that its conditions move rigidly and that meets no
+    other member through the kernel: every particle's velocity held in every component,
+    all to one prescribed velocity under one condition (the tbc indenter). Its
+    particles' relative velocities are exactly zero, so its pairs inside add exactly
+    zero to every rate and to every force (its stress stays zero) and the held
+    velocity overrides its own accelerations: Simulation leaves them out of the kernel
+    list (Simulation.list_mask)."""
+    nb = len(sc.body_names)
+    if sc.n == 0:
+        return np.zeros(nb, bool)
+    order = np.argsort(sc.body, kind="stable")
+    body = sc.body[order]
+    first = np.flatnonzero(np.r_[True, body[1:] != body[:-1]])
+    members = body[first]
+    held = np.logical_and.reduce(sc.vmask[order], axis=1)
+    vals = np.column_stack([sc.cond[order].astype(float), sc.vpres[order]])
+    same = np.all(np.maximum.reduceat(vals, first) == np.minimum.reduceat(vals, first), axis=1)
+    out = np.zeros(nb, bool)
+    out[members] = np.logical_and.reduceat(held, first) & same & (sc.cond[order][first] >= 0)
+    alone = ~(sc.kernel_mask & ~np.eye(nb, dtype=bool)).any(axis=1)
+    return out & alone
+
+
 def kernel_mask(case: Case, member_group: np.ndarray) -> np.ndarray:
     """(members x members) True where two members interact through the kernel: a
     member with itself, members of different declared bodies as case.interaction_mode

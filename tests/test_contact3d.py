@@ -146,7 +146,7 @@ def _pair(xb, normals, va=(0, 0, 0), vb=(0, 0, 0), mu=0.0, R=1.0, k=1.0, hat=1.0
     par = np.zeros(C.NPAR)
     par[C.P_R], par[C.P_K], par[C.P_MU], par[C.P_STICK], par[C.P_HAT], par[C.P_DX] = R, k, mu, 0.5, hat, 1.0
     tan = np.zeros((2, 3, 6))
-    C.tangent_frames3(nrm, nn, tan)
+    C.tangent_frames3(nrm, nn, tan, np.zeros((2, 3)), R, 1.0)
     return x, v, m, nrm, tan, nn, par
 
 
@@ -393,14 +393,15 @@ def test_pairs_evaluated_once_equal_both_rows_and_any_thread_count():
     st, sc = sim.state, sim.scene
     e = st.extra
     C.turn_normals3(st.x, e["c_flag"], e["c_own"], e["c_own0"], e["c_ref"], e["c_nrm"], e["c_nn"])
-    C.tangent_frames3(e["c_nrm"], e["c_nn"], e["c_tan"])
+    par = e["c_par"]
+    C.tangent_frames3(e["c_nrm"], e["c_nn"], e["c_tan"], e["c_box"], par[:, :, C.P_R].max(), par[:, :, C.P_DX].max())
     dt = 0.3
     res = []
     for threads in (1, numba.config.NUMBA_NUM_THREADS):
         numba.set_num_threads(threads)
         acc = np.zeros_like(st.x)
-        C.contact_forces3(st.x, st.v, sc.m, dt, acc, e["c_grp"], e["c_nrm"], e["c_tan"], e["c_nn"], e["c_start"],
-                          e["c_mid"], e["c_mir"], e["c_index"], e["c_f"], e["c_par"])
+        C.contact_forces3(st.x, st.v, sc.m, dt, acc, e["c_grp"], e["c_nrm"], e["c_tan"], e["c_nn"], e["c_box"],
+                          e["c_start"], e["c_mid"], e["c_mir"], e["c_index"], e["c_f"], e["c_par"])
         res.append(acc)
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     np.testing.assert_array_equal(res[0], res[1])

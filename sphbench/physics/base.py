@@ -73,6 +73,9 @@ class Term:
     # (symmetric in i, j): then the pair's force on j is minus that on i, and the stack
     # may evaluate each pair once (split rows). False for a term that adds to a{a}.
     pair_antisymmetric = True  # a class attribute (not a field): a subclass may make it a property
+    # True for a term that reads the kernel rows of rigidly held members (scene.rigid_members)
+    # in its step or rebuild; while none does, the kernel list leaves their inner pairs out
+    reads_rigid_rows = False
 
     def pass1_init(self, ctx: BuildContext) -> str:
         return ""

@@ -335,6 +335,9 @@ OPEN_TOL = 0.25  # spacings: a candidate normal with a same-body neighbour furth
 FACE_FLAT = 0.1  # spacings: neighbours this close to a candidate's plane count as its face's
 FACE_MIN = 2  # a face has at least this many neighbours on its plane (an edge line has them too)
 NORMALS3 = 3  # an edge has two faces, a corner three
+# a zone's box (tangent_frames3) is widened by this fraction of R_contact + dx: far more
+# than the round-off between its extents and zone_force3's dot products (about 1e-16)
+BOX_PAD = 1e-9
 
 
 @njit(parallel=True, cache=True)
@@ -583,6 +586,45 @@ def _frame(n0, n1, n2, r0, r1, r2):
             n1 * uz - n2 * uy, n2 * ux - n0 * uz, n0 * uy - n1 * ux)
 
 
+@njit(cache=True, inline="always")
+def _turn(i, x, flag, own, own0, ref, nrm, nn):
+    """turn_normals3 for particle i."""
+    if nn[i] == 0 or own[i, 0] == 0.0 and own[i, 1] == 0.0 and own[i, 2] == 0.0:
+        return
+    if flag[i] != 2:
+        nrm[i, 0, 0] = own[i, 0]
+        nrm[i, 0, 1] = own[i, 1]
+        nrm[i, 0, 2] = own[i, 2]
+        return
+    j = ref[i]
+    if j < 0:
+        return
+    ok0, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _frame(own0[i, 0], own0[i, 1], own0[i, 2],
+                                                               own0[i, 3], own0[i, 4], own0[i, 5])
+    if not ok0:
+        return
+    r0 = x[j, 0] - x[i, 0]
+    r1 = x[j, 1] - x[i, 1]
+    r2 = x[j, 2] - x[i, 2]
+    ok1, b00, b01, b02, b10, b11, b12, b20, b21, b22 = _frame(own[i, 0], own[i, 1], own[i, 2], r0, r1, r2)
+    if not ok1:
+        return
+    for q in range(nn[i]):
+        # v' = F1^T (F0 v)
+        c0 = a00 * nrm[i, q, 0] + a01 * nrm[i, q, 1] + a02 * nrm[i, q, 2]
+        c1 = a10 * nrm[i, q, 0] + a11 * nrm[i, q, 1] + a12 * nrm[i, q, 2]
+        c2 = a20 * nrm[i, q, 0] + a21 * nrm[i, q, 1] + a22 * nrm[i, q, 2]
+        nrm[i, q, 0] = b00 * c0 + b10 * c1 + b20 * c2
+        nrm[i, q, 1] = b01 * c0 + b11 * c1 + b21 * c2
+        nrm[i, q, 2] = b02 * c0 + b12 * c1 + b22 * c2
+    own0[i, 0] = own[i, 0]
+    own0[i, 1] = own[i, 1]
+    own0[i, 2] = own[i, 2]
+    own0[i, 3] = r0
+    own0[i, 4] = r1
+    own0[i, 5] = r2
+
+
 @njit(parallel=True, cache=True)
 def turn_normals3(x, flag, own, own0, ref, nrm, nn):
     """A face particle's normal is its own normal. The normals of an edge or corner
@@ -592,40 +634,7 @@ def turn_normals3(x, flag, own, own0, ref, nrm, nn):
     particle whose sum has no open side now keeps its normals."""
     n = own.shape[0]
     for i in prange(n):
-        if nn[i] == 0 or own[i, 0] == 0.0 and own[i, 1] == 0.0 and own[i, 2] == 0.0:
-            continue
-        if flag[i] != 2:
-            nrm[i, 0, 0] = own[i, 0]
-            nrm[i, 0, 1] = own[i, 1]
-            nrm[i, 0, 2] = own[i, 2]
-            continue
-        j = ref[i]
-        if j < 0:
-            continue
-        ok0, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _frame(own0[i, 0], own0[i, 1], own0[i, 2],
-                                                                   own0[i, 3], own0[i, 4], own0[i, 5])
-        if not ok0:
-            continue
-        r0 = x[j, 0] - x[i, 0]
-        r1 = x[j, 1] - x[i, 1]
-        r2 = x[j, 2] - x[i, 2]
-        ok1, b00, b01, b02, b10, b11, b12, b20, b21, b22 = _frame(own[i, 0], own[i, 1], own[i, 2], r0, r1, r2)
-        if not ok1:
-            continue
-        for q in range(nn[i]):
-            # v' = F1^T (F0 v)
-            c0 = a00 * nrm[i, q, 0] + a01 * nrm[i, q, 1] + a02 * nrm[i, q, 2]
-            c1 = a10 * nrm[i, q, 0] + a11 * nrm[i, q, 1] + a12 * nrm[i, q, 2]
-            c2 = a20 * nrm[i, q, 0] + a21 * nrm[i, q, 1] + a22 * nrm[i, q, 2]
-            nrm[i, q, 0] = b00 * c0 + b10 * c1 + b20 * c2
-            nrm[i, q, 1] = b01 * c0 + b11 * c1 + b21 * c2
-            nrm[i, q, 2] = b02 * c0 + b12 * c1 + b22 * c2
-        own0[i, 0] = own[i, 0]
-        own0[i, 1] = own[i, 1]
-        own0[i, 2] = own[i, 2]
-        own0[i, 3] = r0
-        own0[i, 4] = r1
-        own0[i, 5] = r2
+        _turn(i, x, flag, own, own0, ref, nrm, nn)
 
 
 @njit(cache=True)
@@ -648,20 +657,55 @@ def tangents3(nx, ny, nz):
     return t1x, t1y, t1z, ny * t1z - nz * t1y, nz * t1x - nx * t1z, nx * t1y - ny * t1x
 
 
+@njit(cache=True, inline="always")
+def _frames(i, nrm, nn, tan, box, R, dxs):
+    """tangent_frames3 for particle i."""
+    b0 = np.inf
+    b1 = np.inf
+    b2 = np.inf
+    for q in range(nn[i]):
+        nx = nrm[i, q, 0]
+        ny = nrm[i, q, 1]
+        nz = nrm[i, q, 2]
+        t1x, t1y, t1z, t2x, t2y, t2z = tangents3(nx, ny, nz)
+        tan[i, q, 0] = t1x
+        tan[i, q, 1] = t1y
+        tan[i, q, 2] = t1z
+        tan[i, q, 3] = t2x
+        tan[i, q, 4] = t2y
+        tan[i, q, 5] = t2z
+        b0 = min(b0, R * abs(nx) + dxs * (abs(t1x) + abs(t2x)))
+        b1 = min(b1, R * abs(ny) + dxs * (abs(t1y) + abs(t2y)))
+        b2 = min(b2, R * abs(nz) + dxs * (abs(t1z) + abs(t2z)))
+    pad = BOX_PAD * (R + dxs)
+    box[i, 0] = b0 + pad
+    box[i, 1] = b1 + pad
+    box[i, 2] = b2 + pad
+
+
 @njit(parallel=True, cache=True)
-def tangent_frames3(nrm, nn, tan):
+def tangent_frames3(nrm, nn, tan, box, R, dxs):
     """tan[i, q] = the two tangents (tangents3) of each normal nrm[i, q] in use, made
-    once per step instead of once per pair and normal."""
+    once per step instead of once per pair and normal; box[i] = the half-sizes of an
+    axis-aligned box about particle i that holds its whole zone for any pair row
+    (R and dxs the largest R_contact and spacing of the rows): the zone of a normal
+    is its cube (half-sizes R along n, dxs along t1 and t2), whose extent along axis
+    a is R |n_a| + dxs (|t1_a| + |t2_a|); an edge's or corner's zone lies in each of
+    its cubes, so in the least of their extents. Widened by BOX_PAD so that
+    round-off never puts outside the box a point that zone_force3 finds inside."""
     n = nn.shape[0]
     for i in prange(n):
-        for q in range(nn[i]):
-            t1x, t1y, t1z, t2x, t2y, t2z = tangents3(nrm[i, q, 0], nrm[i, q, 1], nrm[i, q, 2])
-            tan[i, q, 0] = t1x
-            tan[i, q, 1] = t1y
-            tan[i, q, 2] = t1z
-            tan[i, q, 3] = t2x
-            tan[i, q, 4] = t2y
-            tan[i, q, 5] = t2z
+        _frames(i, nrm, nn, tan, box, R, dxs)
+
+
+@njit(parallel=True, cache=True)
+def turn_frames3(x, flag, own, own0, ref, nrm, nn, tan, box, R, dxs):
+    """turn_normals3 then tangent_frames3, in one loop (one pass over the normals):
+    the same operations on each particle, so the same numbers to the bit."""
+    n = own.shape[0]
+    for i in prange(n):
+        _turn(i, x, flag, own, own0, ref, nrm, nn)
+        _frames(i, nrm, nn, tan, box, R, dxs)
 
 
 @njit(cache=True, inline="always")
@@ -729,7 +773,7 @@ def zone_force3(a, b, x, v, m, nrm, tan, nn, par, dt):
 
 
 @njit(parallel=True, cache=True)
-def contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cmid, cmir, cidx, cf, par):
+def contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, box, cstart, cmid, cmir, cidx, cf, par):
     """Add the 3D contact accelerations to acc, each pair evaluated once. The list's
     rows are split (neighbours.build_split): on its upper entry k in row i a pair's
     force on i (both particles' zones; par by group) is made, added to i and kept in
@@ -741,24 +785,38 @@ def contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cmid, cmir, cid
         fx = 0.0
         fy = 0.0
         fz = 0.0
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        xi2 = x[i, 2]
+        gi = grp[i]
+        zi = nn[i] > 0
+        bi0 = box[i, 0]
+        bi1 = box[i, 1]
+        bi2 = box[i, 2]
         for k in range(cmid[i], cstart[i + 1]):
             j = cidx[k]
             px = 0.0
             py = 0.0
             pz = 0.0
-            rx = x[j, 0] - x[i, 0]
-            ry = x[j, 1] - x[i, 1]
-            rz = x[j, 2] - x[i, 2]
-            R = par[grp[i], grp[j], P_R]
-            dxs = par[grp[i], grp[j], P_DX]
-            if rx * rx + ry * ry + rz * rz < R * R + 2.0 * dxs * dxs:  # else beyond every zone (a skin entry)
-                if nn[i] > 0 and par[grp[i], grp[j], P_ZONES] > 0.0:
-                    gx, gy, gz, gn = zone_force3(i, j, x, v, m, nrm, tan, nn, par[grp[i], grp[j]], dt)
+            rx = x[j, 0] - xi0
+            ry = x[j, 1] - xi1
+            rz = x[j, 2] - xi2
+            ax = abs(rx)
+            ay = abs(ry)
+            az = abs(rz)
+            # the zone tests only where the other particle is in the zone's box
+            # (tangent_frames3): most entries are neighbours' particles outside every zone
+            ini = zi & (ax < bi0) & (ay < bi1) & (az < bi2)
+            inj = (nn[j] > 0) & (ax < box[j, 0]) & (ay < box[j, 1]) & (az < box[j, 2])
+            if ini | inj:
+                gj = grp[j]
+                if ini and par[gi, gj, P_ZONES] > 0.0:
+                    gx, gy, gz, gn = zone_force3(i, j, x, v, m, nrm, tan, nn, par[gi, gj], dt)
                     px -= gx
                     py -= gy
                     pz -= gz
-                if nn[j] > 0 and par[grp[j], grp[i], P_ZONES] > 0.0:
-                    gx, gy, gz, gn = zone_force3(j, i, x, v, m, nrm, tan, nn, par[grp[j], grp[i]], dt)
+                if inj and par[gj, gi, P_ZONES] > 0.0:
+                    gx, gy, gz, gn = zone_force3(j, i, x, v, m, nrm, tan, nn, par[gj, gi], dt)
                     px += gx
                     py += gy
                     pz += gz
@@ -786,20 +844,19 @@ def contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cmid, cmir, cid
 
 
 @njit(cache=True)
-def contact_step3(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, own0, ref, nrm, tan, nn, cstart, cmid,
+def contact_step3(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, own0, ref, nrm, tan, nn, box, cstart, cmid,
                   cmir, cidx, cf, par):
     """One 3D step of contact: own normals of the current positions, the normals
-    turned with them and their tangents, then the forces."""
+    turned with them and their tangents (one loop), then the forces."""
     own_normals3(x, body, flag, nstart, nidx, h, own)
-    turn_normals3(x, flag, own, own0, ref, nrm, nn)
-    tangent_frames3(nrm, nn, tan)
-    contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, cstart, cmid, cmir, cidx, cf, par)
+    turn_frames3(x, flag, own, own0, ref, nrm, nn, tan, box, par[:, :, P_R].max(), par[:, :, P_DX].max())
+    contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, box, cstart, cmid, cmir, cidx, cf, par)
 
 
 # ---------------------------------------------------------------- the term
 _SOURCE_HASH = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
 ARRAYS = ("c_body", "c_grp", "c_flag", "c_own", "c_nrm", "c_nn", "c_start", "c_index", "c_par")
-ARRAYS3 = ARRAYS + ("c_own0", "c_ref", "c_tan", "c_mid", "c_mir", "c_f")
+ARRAYS3 = ARRAYS + ("c_own0", "c_ref", "c_tan", "c_box", "c_mid", "c_mir", "c_f")
 
 
 class Contact(Term):
@@ -822,11 +879,14 @@ class Contact(Term):
         self.h = case.h
         self.dx = case.spacing
         self.dim = case.dimension
+        # the 2D step's normals read every surface particle's kernel row; the 3D term
+        # works out a rigid member's flags and normals once (rebuild) and keeps them
+        self.reads_rigid_rows = case.dimension == 2
 
     def step(self, ctx):
         if ctx.dim == 3:
             return ("contact_step3(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_own0, "
-                    "c_ref, c_nrm, c_tan, c_nn, c_start, c_mid, c_mir, c_index, c_f, c_par)")
+                    "c_ref, c_nrm, c_tan, c_nn, c_box, c_start, c_mid, c_mir, c_index, c_f, c_par)")
         return ("contact_step(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_nrm, c_nn, "
                 "c_start, c_index, c_par)")
 
@@ -848,6 +908,7 @@ class Contact(Term):
             out["c_own0"] = np.zeros((n, 6))
             out["c_ref"] = np.full(n, -1, np.int64)
             out["c_tan"] = np.zeros((n, NORMALS3, 6))
+            out["c_box"] = np.zeros((n, 3))
             out["c_mid"] = np.zeros(n, np.int64)
             out["c_mir"] = np.zeros(0, np.int64)
             out["c_f"] = np.zeros((3, 0))
@@ -871,15 +932,42 @@ class Contact(Term):
             # elsewhere they have turned with the particle since they were picked, and a
             # new pick would cost more than the rest of the step (O(row^2) per particle)
             old = ex["c_flag"].copy()
+            rigid = sim.rigid[ex["c_body"]] if sim.rigid.any() else None
+            if rigid is not None and "contact_flag" not in sim.rigid_cache:
+                self._rigid_normals(sim, rigid, old)
             surface_flags3(st.x, ex["c_body"], sim.nlist[0], sim.nlist[1], 4.0 * self.h * self.h,
                            float(self.full), ex["c_flag"])
             redo = (ex["c_flag"] != old) | ((ex["c_nn"] == 0) & (ex["c_flag"] > 0))
+            if rigid is not None:  # their rows are not in the list: flags and normals as worked out
+                ex["c_flag"][rigid] = sim.rigid_cache["contact_flag"]
+                redo[rigid] = False
             own_normals3(st.x, ex["c_body"], ex["c_flag"], sim.nlist[0], sim.nlist[1], self.h, ex["c_own"])
             corner_normals3(st.x, ex["c_body"], ex["c_flag"], sim.nlist[0], sim.nlist[1], self.h, self.dx,
                             ex["c_own"], ex["c_own0"], ex["c_ref"], ex["c_nrm"], ex["c_nn"], redo)
         else:
             surface_flags(st.x, ex["c_body"], sim.nlist[0], sim.nlist[1], 4.0 * self.h * self.h,
                           float(self.full), ex["c_flag"])
+
+    def _rigid_normals(self, sim, rigid, old):
+        """The flags and normals of the particles of rigidly moved members (rigid; the
+        kernel list leaves out their rows, Simulation.list_mask), from a list of their
+        pairs inside, once per Simulation: they translate, so they keep both. Their own
+        normal stays zero in the step's sums, so turn_normals3 leaves their normals be."""
+        from .. import neighbours
+
+        st, ex = sim.state, sim.state.extra
+        mask = np.zeros_like(sim.list_mask)
+        held = np.flatnonzero(sim.rigid)
+        mask[held, held] = True
+        start, idx = neighbours.build(st.x, ex["c_body"], mask, 2.0 * self.h)
+        flag = old.copy()
+        surface_flags3(st.x, ex["c_body"], start, idx, 4.0 * self.h * self.h, float(self.full), flag)
+        own = np.zeros_like(ex["c_own"])
+        own_normals3(st.x, ex["c_body"], flag, start, idx, self.h, own)
+        redo = rigid & ((flag != old) | ((ex["c_nn"] == 0) & (flag > 0)))
+        corner_normals3(st.x, ex["c_body"], flag, start, idx, self.h, self.dx, own, ex["c_own0"], ex["c_ref"],
+                        ex["c_nrm"], ex["c_nn"], redo)
+        sim.rigid_cache["contact_flag"] = flag[rigid]
 
 
 def member_mask(case, gmask) -> np.ndarray:

@@ -15,7 +15,6 @@ or their load from the on-disk cache on a second start.
 from __future__ import annotations
 
 import datetime
-import resource
 import statistics
 import time
 
@@ -23,7 +22,7 @@ import numpy as np
 
 from . import __version__
 from .diagnostics import layout, nblocks, reduce_state
-from .integrate import Simulation
+from .integrate import Simulation, peak_rss
 from .spec import Case
 
 
@@ -73,7 +72,7 @@ def bench_case(case: Case, steps: int = 200, repeats: int = 5) -> dict:
         "pairs": sim.pairs,
         "pairs_per_second": sim.pairs * steps / med,
         "compile_seconds": max(first - per_step, 0.0),
-        "peak_memory_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+        "peak_memory_bytes": peak_rss(),
         "rebuilds_per_step": rebuild_rate,
         "phase_seconds_per_step": phases,
         "phase_sum_over_total": total_phase / fastest,

@@ -566,7 +566,9 @@ class Simulation:
         a = dict(attrs)
         a.update(status=status, steps=self.step, wall_seconds=time.perf_counter() - t0 - compile_s,
                  compile_seconds=compile_s, message=message, rebuilds=self.rebuilds,
-                 verlet_skin=self.skin / self.case.spacing)  # in spacings, at the end (kernel.skin = 'auto' grows it)
+                 verlet_skin=self.skin / self.case.spacing,  # in spacings, at the end (kernel.skin = 'auto' grows it)
+                 # the largest resident size of the process so far (of the one that finished a resumed run)
+                 peak_memory_bytes=peak_rss())
         if dts.size:  # the time steps actually taken (a fixed dt is shortened to land on frame times)
             a.update(dt_min=float(dts.min()), dt_max=float(dts.max()))
         fr = {k: v for k, v in frames.items() if not (k == "stress_zz" and self.scene.dim != 2)}
@@ -595,6 +597,13 @@ def _other_body_counts(x, body, nstart, nidx, mask, supp2, out):
                     r2 += t * t
                 c += r2 < supp2
         out[i] = c
+
+
+def peak_rss() -> int:
+    """The largest resident size of this process so far, in bytes."""
+    import resource
+
+    return int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024  # Linux counts KiB
 
 
 def _engine_version() -> str:

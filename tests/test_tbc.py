@@ -5,7 +5,7 @@ import pytest
 
 from sphbench import catalogue, geometry
 from sphbench.integrate import Simulation
-from sphbench.report.tbc import analyse
+from sphbench.report.tbc import analyse, columns_pressed
 from tests.helpers import tbc_coarse
 
 pytestmark = pytest.mark.usefixtures("one_thread")
@@ -65,6 +65,14 @@ def test_coarse_columns_load_and_unload():
     assert abs(r["_d"][-1]) < 0.01
     assert r["residual_load_ratio"] == pytest.approx(P[t >= t[-1] - 0.02 * t[-1]].mean() / P[: r["_k"] + 1].max())
     assert np.isfinite(r["loop_area"])
+    # the columns pressed down at peak load: each column's highest particle more than 0.1
+    # lower than at t = 0 in the frame nearest the peak, counted by hand
+    pressed, ncols = columns_pressed(ds, r)
+    f = int(np.argmin(np.abs(ds.time.values - r["_t"][int(np.argmax(P[: r["_k"] + 1]))])))
+    z0, zf = ds.position.values[0, :, 2], ds.position.values[f, :, 2]
+    drops = [z0[ds.body.values == k].max() - zf[ds.body.values == k][np.argmax(z0[ds.body.values == k])]
+             for k in range(9)]
+    assert ncols == 9 and pressed == sum(d > 0.1 for d in drops) and pressed >= 1
     x0, x = ds.position.values[0], ds.position.values[-1]
     body = ds.body.values
     base = (body < 9) & (x0[:, 2] < 3.0)

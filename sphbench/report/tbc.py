@@ -25,6 +25,13 @@ JSON keys (reports/tbc.json), lists in sweep order:
                                              variant's in hertz_sphere_error_variants,
                                              hertz_sphere_error_block_variants)
     particles, cycle_wall_seconds, cycle_particle_steps_per_second   of the tbc case's run
+    large_particles, large_columns, large_cycle_wall_seconds, large_cycle_particle_steps_per_second,
+    large_peak_load, large_load_at_one_width, large_residual_load_ratio, large_columns_pressed,
+    large_peak_memory_bytes                  the same of the tbc_large case (beyond the thesis: 2,025 columns
+                                             under a sphere R 80): its columns pressed, those whose top particle
+                                             is more than 0.1 spacings lower than at t = 0 in the stored frame
+                                             nearest the peak load; its peak memory the run's own record of
+                                             its largest resident size (None where the run has none)
     runs                                     per run (the cases' variants, then the sweep points, named
                                              tbc_gap/w_t=<g>, tbc_friction/mu=<m>, tbc_friction_quadratic/mu=<m>):
                                              peak load and its depth, load at depths 1 and 1.5
@@ -146,6 +153,28 @@ def hertz_block_error(ds, res: dict, case) -> tuple[float, np.ndarray, np.ndarra
     return err, db[sel], P[sel], ph
 
 
+def columns_pressed(ds, r, drop: float = 0.1) -> tuple[int, int]:
+    """(columns whose top particle is more than ``drop`` lower than at t = 0 in the stored frame
+    nearest the run's peak load, columns): how many columns the indenter pushes down."""
+    case = case_of(ds)
+    s = _settings(case)
+    names = list(ds.attrs.get("body_names", []))
+    cols = np.array([i for i, nm in enumerate(names) if nm.startswith(s.columns + "[")], np.int64)
+    if cols.size == 0 or not np.isfinite(r["peak_load"]):
+        return 0, int(cols.size)
+    k = int(np.argmax(r["_P"][:r["_k"] + 1]))
+    f = int(np.argmin(np.abs(ds.time.values - r["_t"][k])))
+    body = ds.body.values
+    z0 = ds.position[0, :, -1].values
+    z = ds.position[f, :, -1].values
+    inc = np.isin(body, cols)
+    idx = np.flatnonzero(inc)
+    order = idx[np.lexsort((-z0[idx], body[idx]))]  # by column, its highest particle first
+    first = np.r_[True, body[order][1:] != body[order][:-1]]
+    tops = order[first]
+    return int(np.sum(z0[tops] - z[tops] > drop)), int(cols.size)
+
+
 def _gap_ratio(ds) -> float:
     case = case_of(ds)
     s = _settings(case)
@@ -254,7 +283,8 @@ def _views_page(ds, r, title):
     cx = np.array([x0[body == c, 0].mean() for c in cols])
     cy = np.array([x0[body == c, 1].mean() for c in cols])
     cm = np.array([lat[body == c].max() for c in cols])
-    sc = a1.scatter(cx, cy, c=cm, marker="s", s=60, cmap="viridis")
+    nx = len(np.unique(np.round(cx, 6)))  # columns along x: squares 60 points^2 at A.15's 15
+    sc = a1.scatter(cx, cy, c=cm, marker="s", s=60.0 * (15.0 / max(nx, 1)) ** 2, cmap="viridis")
     fig.colorbar(sc, ax=a1, label="largest lateral displacement of the column")
     a1.set_aspect("equal")
     a1.set_xlabel("x")
@@ -274,12 +304,13 @@ def _views_page(ds, r, title):
     return fig
 
 
-@register("tbc", settings=Settings, cases=["tbc", "tbc_block", "hertz_sphere"],
+@register("tbc", settings=Settings, cases=["tbc", "tbc_block", "hertz_sphere", "tbc_large"],
           sweeps=["tbc_gap", "tbc_friction", "tbc_friction_quadratic"])
 def report(name: str, out_dir):
     tbc = catalogue_runs("tbc")
     block = catalogue_runs("tbc_block")
     hertz = catalogue_runs("hertz_sphere")
+    large = catalogue_runs("tbc_large")
     gaps = sweep_runs("tbc_gap")
     fric = sweep_runs("tbc_friction")
     fric_q = sweep_runs("tbc_friction_quadratic")
@@ -297,6 +328,7 @@ def report(name: str, out_dir):
     res = {f"tbc/{v}": once(ds) for v, ds in tbc.items()}
     res.update({f"tbc_block/{v}": once(ds) for v, ds in block.items()})
     res.update({f"hertz_sphere/{v}": once(ds) for v, ds in hertz.items()})
+    res.update({f"tbc_large/{v}": once(ds) for v, ds in large.items()})
     gap_res = [(_gap_ratio(ds), once(ds)) for _, ds in gaps]
     mu_res = [(_mu(ds), once(ds)) for _, ds in fric]
     mu_q = [(_mu(ds), once(ds)) for _, ds in fric_q]
@@ -324,6 +356,20 @@ def report(name: str, out_dir):
         "cycle_wall_seconds": base["wall_seconds"] if base else None,
         "cycle_particle_steps_per_second": base["particle_steps_per_second"] if base else None,
     }
+    big = res.get("tbc_large/appendix")
+    pressed, ncols = columns_pressed(large["appendix"], big) if big else (None, None)
+    out.update({
+        "large_particles": big["particles"] if big else None,
+        "large_columns": ncols,
+        "large_cycle_wall_seconds": big["wall_seconds"] if big else None,
+        "large_cycle_particle_steps_per_second": big["particle_steps_per_second"] if big else None,
+        "large_peak_load": big["peak_load"] if big else None,
+        "large_load_at_one_width": big["load_at_one_width"] if big else None,
+        "large_residual_load_ratio": big["residual_load_ratio"] if big else None,
+        "large_columns_pressed": pressed,
+        "large_peak_memory_bytes": (int(large["appendix"].attrs["peak_memory_bytes"])
+                                    if big and "peak_memory_bytes" in large["appendix"].attrs else None),
+    })
     hertz_pages = []
     first = next((c.variant or "base" for c in load_all("hertz_sphere")), None)  # the case as written
     for v, ds in hertz.items():
@@ -364,6 +410,12 @@ def report(name: str, out_dir):
                                      "loop area against mu (w/t 0.01)"))
         for v, ds in tbc.items():
             save_page(pages, _views_page(ds, res[f"tbc/{v}"], f"tbc/{v}: columns at peak load (Fig. 7.4)"))
+        if big:
+            save_page(pages, _curve_page([("tbc_large", big, None)] + ([("tbc (15 x 11)", base, None)] if base else []),
+                                         f"beyond the thesis: tbc_large, {ncols:,} columns ({big['particles']:,} "
+                                         f"particles) under a sphere R 80, loaded and withdrawn,\n{pressed} columns "
+                                         f"pressed down at peak load; with the A.15 array (tbc, 15 x 11)"))
+            save_page(pages, _views_page(large["appendix"], big, "tbc_large: columns at peak load"))
         for (m, r), (_, ds) in zip(mu_q, fric_q):
             save_page(pages, _views_page(ds, r, f"tbc_friction_quadratic mu {m:g} (total form, quadratic fit): columns "
                                                 f"at the deepest point of its loading (Fig. 7.4)"))

@@ -391,8 +391,8 @@ def report(name: str, out_dir):
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
         save_page(pages, _curve_page([(k, r, None) for k, r in res.items() if k.startswith(("tbc/", "tbc_block/"))],
-                                     "A.15 load against indenter displacement: columns (mu 0, mu 0.2) and the solid "
-                                     "block (Figs 7.5a, 7.7)"))
+                                     "A.15 load against indenter displacement: each tbc variant run (appendix: mu 0; "
+                                     "mu0.2; total_quadratic) and the solid block (Figs 7.5a, 7.7)"))
         save_page(pages, _curve_page([(f"tbc_friction mu {m:g}", r, None) for m, r in mu_res],
                                      "A.15 load against displacement at each mu, w/t 0.01 (tbc_friction; Fig. 7.7)"))
         save_page(pages, _curve_page([(f"tbc_friction_quadratic mu {m:g}", r, None) for m, r in mu_q],

@@ -50,14 +50,12 @@ def main():
         ex["c_nn"][:] = 0  # normals picked afresh at this state
         sim.rebuild(adapt=False)
         ns, ni = sim.nlist
-        C.own_normals3(st.x, ex["c_body"], ex["c_flag"], ns, ni, sc.h, ex["c_own"])
-        par = ex["c_par"]
-        C.turn_frames3(st.x, ex["c_flag"], ex["c_own"], ex["c_own0"], ex["c_ref"], ex["c_nrm"], ex["c_nn"],
-                       ex["c_tan"], ex["c_box"], par[:, :, C.P_R].max(), par[:, :, C.P_DX].max())
         acc = np.zeros_like(st.x)
         dt = float(ds.dt.values[min(int(ds.frame_step.values[f]), len(ds.dt) - 1)]) if "dt" in ds else 0.3
-        C.contact_forces3(st.x, st.v, sc.m, dt, acc, ex["c_grp"], ex["c_nrm"], ex["c_tan"], ex["c_nn"], ex["c_box"],
-                          ex["c_start"], ex["c_mid"], ex["c_mir"], ex["c_index"], ex["c_f"], par)
+        # the contact term's own step: own normals, turned, tangents and boxes, forces
+        C.contact_step3(st.x, st.v, sc.m, sc.h, dt, acc, ns, ni, ex["c_body"], ex["c_grp"], ex["c_flag"],
+                        ex["c_own"], ex["c_own0"], ex["c_ref"], ex["c_nrm"], ex["c_tan"], ex["c_nn"], ex["c_box"],
+                        ex["c_start"], ex["c_mid"], ex["c_mir"], ex["c_index"], ex["c_f"], ex["c_par"])
         stress = ds.stress[f].values
         row = {"frame": f, "t": float(ds.time.values[f]), "columns": {}}
         for c, b in zip(a.columns, cols):

@@ -153,13 +153,17 @@ def hertz_block_error(ds, res: dict, case) -> tuple[float, np.ndarray, np.ndarra
     return err, db[sel], P[sel], ph
 
 
+def _column_members(ds, s) -> list[int]:
+    """The member indices of the column array's members (named columns[i,j,k])."""
+    return [i for i, nm in enumerate(ds.attrs.get("body_names", [])) if nm.startswith(s.columns + "[")]
+
+
 def columns_pressed(ds, r, drop: float = 0.1) -> tuple[int, int]:
     """(columns whose top particle is more than ``drop`` lower than at t = 0 in the stored frame
     nearest the run's peak load, columns): how many columns the indenter pushes down."""
     case = case_of(ds)
     s = _settings(case)
-    names = list(ds.attrs.get("body_names", []))
-    cols = np.array([i for i, nm in enumerate(names) if nm.startswith(s.columns + "[")], np.int64)
+    cols = np.array(_column_members(ds, s), np.int64)
     if cols.size == 0 or not np.isfinite(r["peak_load"]):
         return 0, int(cols.size)
     k = int(np.argmax(r["_P"][:r["_k"] + 1]))
@@ -276,7 +280,7 @@ def _views_page(ds, r, title):
     lat = np.hypot(x[:, 0] - x0[:, 0], x[:, 1] - x0[:, 1])
     names = list(ds.attrs.get("body_names", []))
     body = ds.body.values
-    cols = [i for i, nm in enumerate(names) if nm.startswith(s.columns + "[")]
+    cols = _column_members(ds, s)
     if not cols:
         return None
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 5), gridspec_kw={"width_ratios": [1, 1.3]})
@@ -356,19 +360,19 @@ def report(name: str, out_dir):
         "cycle_wall_seconds": base["wall_seconds"] if base else None,
         "cycle_particle_steps_per_second": base["particle_steps_per_second"] if base else None,
     }
-    big = res.get("tbc_large/appendix")
-    pressed, ncols = columns_pressed(large["appendix"], big) if big else (None, None)
+    big, big_ds = res.get("tbc_large/appendix"), large.get("appendix")
+    pressed, ncols = columns_pressed(big_ds, big) if big else (None, None)
+    def of_big(q):
+        return big[q] if big else None
+
     out.update({
-        "large_particles": big["particles"] if big else None,
-        "large_columns": ncols,
-        "large_cycle_wall_seconds": big["wall_seconds"] if big else None,
-        "large_cycle_particle_steps_per_second": big["particle_steps_per_second"] if big else None,
-        "large_peak_load": big["peak_load"] if big else None,
-        "large_load_at_one_width": big["load_at_one_width"] if big else None,
-        "large_residual_load_ratio": big["residual_load_ratio"] if big else None,
-        "large_columns_pressed": pressed,
-        "large_peak_memory_bytes": (int(large["appendix"].attrs["peak_memory_bytes"])
-                                    if big and "peak_memory_bytes" in large["appendix"].attrs else None),
+        "large_particles": of_big("particles"), "large_columns": ncols,
+        "large_cycle_wall_seconds": of_big("wall_seconds"),
+        "large_cycle_particle_steps_per_second": of_big("particle_steps_per_second"),
+        "large_peak_load": of_big("peak_load"), "large_load_at_one_width": of_big("load_at_one_width"),
+        "large_residual_load_ratio": of_big("residual_load_ratio"), "large_columns_pressed": pressed,
+        "large_peak_memory_bytes": (int(big_ds.attrs["peak_memory_bytes"])
+                                    if big and "peak_memory_bytes" in big_ds.attrs else None),
     })
     hertz_pages = []
     first = next((c.variant or "base" for c in load_all("hertz_sphere")), None)  # the case as written
@@ -415,7 +419,7 @@ def report(name: str, out_dir):
                                          f"beyond the thesis: tbc_large, {ncols:,} columns ({big['particles']:,} "
                                          f"particles) under a sphere R 80, loaded and withdrawn,\n{pressed} columns "
                                          f"pressed down at peak load; with the A.15 array (tbc, 15 x 11)"))
-            save_page(pages, _views_page(large["appendix"], big, "tbc_large: columns at peak load"))
+            save_page(pages, _views_page(big_ds, big, "tbc_large: columns at peak load"))
         for (m, r), (_, ds) in zip(mu_q, fric_q):
             save_page(pages, _views_page(ds, r, f"tbc_friction_quadratic mu {m:g} (total form, quadratic fit): columns "
                                                 f"at the deepest point of its loading (Fig. 7.4)"))

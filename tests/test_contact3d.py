@@ -315,6 +315,30 @@ def test_flags_keep_under_a_small_compression():
     assert kept[face] == 1 and kept[k[(0.5, 0.5, 3.5)]] == 2 and kept[k[(3.5, 3.5, 3.5)]] == 0
 
 
+def test_flags_keep_a_face_pressed_past_the_count_keep():
+    # pressed by 13% across its face (z), a face particle counts 79 of 92 (86%), past
+    # SURFACE_KEEP, as many as the layer under a face at rest: it keeps its flag because
+    # its normal sum still has an open side; the layer under it and the interior, never
+    # flagged, stay interior (computed afresh, the face too would be interior)
+    p0 = _cube(10)
+    body = np.zeros(len(p0), np.int64)
+    full = float(C.full_count(3, H))
+    rest, *_ = _normals(p0)
+    k = {tuple(q): n for n, q in enumerate(p0)}
+    face, under, inner = k[(4.5, 4.5, 9.5)], k[(4.5, 4.5, 8.5)], k[(4.5, 4.5, 5.5)]
+    assert (rest[face], rest[under], rest[inner]) == (1, 0, 0)
+    p = p0 * np.array([1.0, 1.0, 0.87])
+    s, i = neighbours.build(p, body, np.ones((1, 1), bool), 2 * H)
+    assert np.diff(s)[face] > C.SURFACE_KEEP * full
+    kept = rest.copy()
+    C.surface_flags3(p, body, s, i, 4 * H * H, full, kept)
+    assert (kept[face], kept[under], kept[inner]) == (1, 0, 0)
+    assert kept[k[(4.5, 0.5, 9.5)]] == 2  # the edge: by its count, as before
+    fresh = np.zeros(len(p), np.int64)
+    C.surface_flags3(p, body, s, i, 4 * H * H, full, fresh)
+    assert fresh[face] == 0
+
+
 # ---------------------------------------------------------------- shell indenters
 @pytest.mark.parametrize("centre, R", [([16.5, 16.5, 26.5], 10.0), ([0.3, 0.1, 0.2], 5.0), ([25.5, 30.5], 10.0)])
 def test_shell_points_lie_on_the_surface_about_one_spacing_apart(centre, R):

@@ -331,6 +331,14 @@ def contact_step(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, nrm, n
 # t = 66 and the load fell to zero). A flag is kept until the count passes these.
 SURFACE_KEEP = 0.85  # a face particle with the whole shell counts 75 (82%); the layer under a face 79 (86%)
 CORNER_KEEP = 0.60  # an edge particle with its shell points counts at most 46 (50%)
+# A count cannot tell a face particle pressed by more than a few per cent from the layer
+# under a face: pressed further, the count passes SURFACE_KEEP too (hertz_sphere, thesis
+# scheme: the top particle on the axis counts 79 at delta 0.28, loses its zone and the
+# load falls; docs/CONTACT3D.md). So a surface particle whose count has passed its keep
+# also stays one while its normal sum (4.1) has an open side (at least NORMAL_MIN of its
+# weights, as own_normals3 decides whether it has a normal): pressing a face does not
+# close it. Only particles already flagged are kept so; the layer under a face (never
+# flagged: 86% at rest) stays interior however it is pressed.
 OPEN_TOL = 0.25  # spacings: a candidate normal with a same-body neighbour further outside is not a face's
 FACE_FLAT = 0.1  # spacings: neighbours this close to a candidate's plane count as its face's
 FACE_MIN = 2  # a face has at least this many neighbours on its plane (an edge line has them too)
@@ -340,11 +348,39 @@ NORMALS3 = 3  # an edge has two faces, a corner three
 BOX_PAD = 1e-9
 
 
+@njit(cache=True)
+def _open_side(i, x, body, nstart, nidx, supp2):
+    """Whether the normal sum (4.1) of particle i over its same-body neighbours is at
+    least NORMAL_MIN of the sum of its weights (the weights of own_normals3)."""
+    inv_h = 2.0 / math.sqrt(supp2)
+    sx = 0.0
+    sy = 0.0
+    sz = 0.0
+    sw = 0.0
+    for k in range(nstart[i], nstart[i + 1]):
+        j = nidx[k]
+        if body[j] != body[i]:
+            continue
+        dx = x[i, 0] - x[j, 0]
+        dy = x[i, 1] - x[j, 1]
+        dz = x[i, 2] - x[j, 2]
+        r2 = dx * dx + dy * dy + dz * dz
+        if r2 < supp2 and r2 > 0.0:
+            r = math.sqrt(r2)
+            w = cubic_f_sel(r * inv_h) / r
+            sx += dx * w
+            sy += dy * w
+            sz += dz * w
+            sw += r * w
+    return math.sqrt(sx * sx + sy * sy + sz * sz) >= NORMAL_MIN * sw
+
+
 @njit(parallel=True, cache=True)
 def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
     """flag[i] = 0 interior, 1 surface, 2 edge or corner, by same-body neighbour count,
     with hysteresis (the flag before is in flag): a surface particle stays one up to
-    SURFACE_KEEP of the full count, an edge or corner up to CORNER_KEEP."""
+    SURFACE_KEEP of the full count, an edge or corner up to CORNER_KEEP, and beyond
+    while its normal sum has an open side (_open_side)."""
     n = x.shape[0]
     surf = SURFACE_FRACTION * full
     corner = CORNER_FRACTION * full
@@ -365,6 +401,8 @@ def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
         if c <= corner or old == 2 and c <= corner_keep:
             flag[i] = 2
         elif c <= surf or old >= 1 and c <= surf_keep:
+            flag[i] = 1
+        elif old >= 1 and _open_side(i, x, body, nstart, nidx, supp2):
             flag[i] = 1
         else:
             flag[i] = 0

@@ -70,15 +70,26 @@ def _variants():
     return [(name, c.variant) for name in case_paths() for c in load_all(name)]
 
 
+# variants that declare expect = "unstable" and fail within a second: run as they are.
+# angular_momentum/appendix_xsph0_corrected blows up at step 450. tbc_block/thesis fails
+# only after 4,937 steps of 55,876 particles (about 10 minutes): it runs in the cheap form,
+# its expectation set to complete for these few steps (its failure is in its stored run,
+# docs/RESULTS.md)
+QUICK_FAILURES = {("angular_momentum", "appendix_xsph0_corrected")}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name, variant", _variants())
 def test_every_catalogue_variant_exits_0_in_its_cheapest_form(name, variant):
-    """A few steps of each variant (one frame); a variant that declares expect =
-    "unstable" runs as it is (the only one, angular_momentum/appendix_xsph0_corrected,
-    blows up at step 450, under a second) and must go unstable."""
+    """A few steps of each variant (one frame); a variant of QUICK_FAILURES runs as it is
+    and must go unstable."""
     (case,) = load_all(name, variant)
     args = ["run", name, "--quiet", "--threads", "1"] + (["--variant", variant] if variant else [])
-    if case.expect != "unstable":
+    quick_failure = case.expect == "unstable" and (name, variant) in QUICK_FAILURES
+    if case.expect == "unstable" and not quick_failure:
+        args += ["--set", "expect=complete"]
+        case = case.model_copy(update={"expect": "complete"})
+    if not quick_failure:
         dt = case.time.dt or case.time.cfl * case.h / (case.max_sound_speed() + case.max_initial_speed())
         end = ["time.steps=3"] if case.time.steps is not None else [f"time.t_end={3 * dt!r}"]
         for s in end + ["output.frames=1"]:

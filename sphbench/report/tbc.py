@@ -13,7 +13,13 @@ JSON keys (reports/tbc.json), lists in sweep order:
     mu_recommended, load_at_one_width_mu_recommended, mu_load_change_recommended
                                              the same for the sweep tbc_friction_quadratic: the scheme recommended
                                              for slender bodies (total form, quadratic fit), loading only
-    tbc_over_block_at_one_width              the tbc case's load at one column width over tbc_block's
+    gap_ratio_recommended, load_at_one_width_gap_recommended, gap_load_change_recommended
+                                             the same for the sweep tbc_gap_quadratic (that scheme, mu 0)
+    tbc_over_block_at_one_width              the tbc case's load at one column width over tbc_block's (both
+                                             the thesis's scheme: tbc/appendix over tbc_block/thesis)
+    tbc_over_block_at_depth_1_5              the same at a depth of 1.5
+    tbc_over_block_at_one_width_recommended  the same at one width with the scheme recommended for slender
+                                             bodies (tbc/total_quadratic over tbc_block/total_quadratic)
     residual_load_ratio                      the tbc case (mu 0): mean load over the last 2% of the cycle (back at
                                              the start) over the peak load
     hertz_sphere_error                       hertz_sphere: RMS of (P - P_Hertz) over the RMS of P_Hertz, loading,
@@ -33,7 +39,8 @@ JSON keys (reports/tbc.json), lists in sweep order:
                                              nearest the peak load; its peak memory the run's own record of
                                              its largest resident size (None where the run has none)
     runs                                     per run (the cases' variants, then the sweep points, named
-                                             tbc_gap/w_t=<g>, tbc_friction/mu=<m>, tbc_friction_quadratic/mu=<m>):
+                                             tbc_gap/w_t=<g>, tbc_friction/mu=<m>, tbc_friction_quadratic/mu=<m>,
+                                             tbc_gap_quadratic/w_t=<g>):
                                              peak load and its depth, load at depths 1 and 1.5
                                              (load_at_depth_1, load_at_depth_1_5), load at one
                                              width, residual ratio, loop area
@@ -252,13 +259,17 @@ def _hertz_page(curves, hz, hzb, err, err_block):
     return fig
 
 
-def _trend_page(x, y, xlabel, ylabel, title):
+def _trend_page(series, xlabel, ylabel, title):
+    """One line per (label, x, y) of series that has points."""
     import matplotlib.pyplot as plt
 
-    if not x:
+    series = [sr for sr in series if sr[1]]
+    if not series:
         return None
     fig, axs = plt.subplots(1, 1, figsize=(6, 4.5))
-    axs.plot(x, y, "o-")
+    for label, x, y in series:
+        axs.plot(x, y, "o-", label=label)
+    axs.legend(fontsize=7)
     axs.set_xlabel(xlabel)
     axs.set_ylabel(ylabel)
     axs.grid(alpha=0.3)
@@ -309,7 +320,7 @@ def _views_page(ds, r, title):
 
 
 @register("tbc", settings=Settings, cases=["tbc", "tbc_block", "hertz_sphere", "tbc_large"],
-          sweeps=["tbc_gap", "tbc_friction", "tbc_friction_quadratic"])
+          sweeps=["tbc_gap", "tbc_friction", "tbc_friction_quadratic", "tbc_gap_quadratic"])
 def report(name: str, out_dir):
     tbc = catalogue_runs("tbc")
     block = catalogue_runs("tbc_block")
@@ -318,7 +329,8 @@ def report(name: str, out_dir):
     gaps = sweep_runs("tbc_gap")
     fric = sweep_runs("tbc_friction")
     fric_q = sweep_runs("tbc_friction_quadratic")
-    if not (tbc or block or hertz or gaps or fric or fric_q):
+    gaps_q = sweep_runs("tbc_gap_quadratic")
+    if not (tbc or block or hertz or gaps or fric or fric_q or gaps_q):
         raise FileNotFoundError("no complete run of tbc, tbc_block, hertz_sphere or their sweeps: "
                                 "run `sphbench run hertz_sphere` (or tbc, tbc_block, `sphbench sweep tbc_gap`) first")
     seen = {}  # a sweep point with the case's own spec is the case's run: analysed once
@@ -336,8 +348,13 @@ def report(name: str, out_dir):
     gap_res = [(_gap_ratio(ds), once(ds)) for _, ds in gaps]
     mu_res = [(_mu(ds), once(ds)) for _, ds in fric]
     mu_q = [(_mu(ds), once(ds)) for _, ds in fric_q]
+    gap_q = [(_gap_ratio(ds), once(ds)) for _, ds in gaps_q]
     base = res.get("tbc/appendix")
-    blk = next((r for k, r in res.items() if k.startswith("tbc_block/")), None)
+
+    def over_block(col, block, q):
+        a, b = res.get(col), res.get(block)
+        return a[q] / b[q] if a and b else None
+
     out = {
         "gap_ratio": [g for g, _ in gap_res],
         "load_at_one_width_gap": [r["load_at_one_width"] for _, r in gap_res],
@@ -349,8 +366,13 @@ def report(name: str, out_dir):
         "mu_recommended": [m for m, _ in mu_q],
         "load_at_one_width_mu_recommended": [r["load_at_one_width"] for _, r in mu_q],
         "mu_load_change_recommended": _change(mu_q, 0.4),
-        "tbc_over_block_at_one_width": (base["load_at_one_width"] / blk["load_at_one_width"]
-                                        if base and blk else None),
+        "gap_ratio_recommended": [g for g, _ in gap_q],
+        "load_at_one_width_gap_recommended": [r["load_at_one_width"] for _, r in gap_q],
+        "gap_load_change_recommended": _change(gap_q, None),
+        "tbc_over_block_at_one_width": over_block("tbc/appendix", "tbc_block/thesis", "load_at_one_width"),
+        "tbc_over_block_at_depth_1_5": over_block("tbc/appendix", "tbc_block/thesis", "load_at_depth_1_5"),
+        "tbc_over_block_at_one_width_recommended": over_block("tbc/total_quadratic", "tbc_block/total_quadratic",
+                                                              "load_at_one_width"),
         "residual_load_ratio": base["residual_load_ratio"] if base else None,
         "hertz_sphere_error": None,
         "hertz_sphere_error_block": None,
@@ -390,28 +412,38 @@ def report(name: str, out_dir):
         out["hertz_sphere_error_variants"][v] = err
         out["hertz_sphere_error_block_variants"][v] = eb
     swept = ([(f"tbc_gap/w_t={g:g}", r) for g, r in gap_res] + [(f"tbc_friction/mu={m:g}", r) for m, r in mu_res]
-             + [(f"tbc_friction_quadratic/mu={m:g}", r) for m, r in mu_q])
+             + [(f"tbc_friction_quadratic/mu={m:g}", r) for m, r in mu_q]
+             + [(f"tbc_gap_quadratic/w_t={g:g}", r) for g, r in gap_q])
     out["runs"] = {k: {q: val for q, val in r.items() if not q.startswith("_")} for k, r in [*res.items(), *swept]}
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
         save_page(pages, _curve_page([(k, r, None) for k, r in res.items() if k.startswith(("tbc/", "tbc_block/"))],
                                      "A.15 load against indenter displacement: each tbc variant run (appendix: mu 0; "
-                                     "mu0.2; total_quadratic) and the solid block (Figs 7.5a, 7.7)"))
+                                     "mu0.2; total_quadratic)\nand the solid block with each scheme (tbc_block: "
+                                     "thesis, total_quadratic; Figs 7.5a, 7.7)"))
         save_page(pages, _curve_page([(f"tbc_friction mu {m:g}", r, None) for m, r in mu_res],
                                      "A.15 load against displacement at each mu, w/t 0.01 (tbc_friction; Fig. 7.7)"))
         save_page(pages, _curve_page([(f"tbc_friction_quadratic mu {m:g}", r, None) for m, r in mu_q],
-                                     "A.15 loading to one column width at each mu, w/t 0.01, the total form with the "
+                                     "A.15 loading to one column width at each mu, w/t 0.01,\nthe total form with the "
                                      "quadratic fit (tbc_friction_quadratic)"))
         save_page(pages, _curve_page([(f"tbc_gap w/t {g:g}", r, None) for g, r in gap_res],
                                      "A.15 loading to one column width at each gap ratio, mu 0 (sweep tbc_gap)"))
+        save_page(pages, _curve_page([(f"tbc_gap_quadratic w/t {g:g}", r, None) for g, r in gap_q],
+                                     "A.15 loading to one column width at each gap ratio, mu 0,\nthe total form with "
+                                     "the quadratic fit (tbc_gap_quadratic)"))
         for v, r, hz, hzb, err, eb in hertz_pages:
             save_page(pages, _hertz_page([(f"hertz_sphere/{v}", r)], hz, hzb, err, eb))
-        save_page(pages, _trend_page(out["gap_ratio"], out["load_at_one_width_gap"], "gap ratio w/t",
+        thesis, recommended = "thesis scheme (appendix)", "total form, quadratic fit (total_quadratic)"
+        save_page(pages, _trend_page([(thesis, out["gap_ratio"], out["load_at_one_width_gap"]),
+                                      (recommended, out["gap_ratio_recommended"],
+                                       out["load_at_one_width_gap_recommended"])], "gap ratio w/t",
                                      "load at a depth of one column width", "Fig. 7.6: load against gap ratio (mu 0)"))
-        save_page(pages, _trend_page(out["mu"], out["load_at_one_width_mu"], "mu",
-                                     "load at a depth of one column width", "Fig. 7.8: load against mu (w/t 0.01)"))
-        save_page(pages, _trend_page(out["mu"], out["dissipated_energy_mu"], "mu", "energy dissipated per cycle",
-                                     "loop area against mu (w/t 0.01)"))
+        save_page(pages, _trend_page([(thesis, out["mu"], out["load_at_one_width_mu"]),
+                                      (recommended, out["mu_recommended"], out["load_at_one_width_mu_recommended"])],
+                                     "mu", "load at a depth of one column width",
+                                     "Fig. 7.8: load against mu (w/t 0.01)"))
+        save_page(pages, _trend_page([(thesis, out["mu"], out["dissipated_energy_mu"])], "mu",
+                                     "energy dissipated per cycle", "loop area against mu (w/t 0.01)"))
         for v, ds in tbc.items():
             save_page(pages, _views_page(ds, res[f"tbc/{v}"], f"tbc/{v}: columns at peak load (Fig. 7.4)"))
         if big:

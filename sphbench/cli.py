@@ -16,8 +16,16 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Run, check and report SPH simulations of solids (cases of the thesis's Appendix A).")
 
 
+def _lines(msg) -> list[str]:
+    """The lines of an error message: split at newlines only, and any other character that
+    is not printable (a control character in a spec's key, say) written as its escape, so
+    that one problem stays on one line."""
+    return ["".join(ch if ch.isprintable() or ch == "\t" else repr(ch)[1:-1] for ch in line)
+            for line in str(msg).rstrip("\n").split("\n")]
+
+
 def fail(msg: str, code: int = 2):
-    for line in str(msg).splitlines() or [""]:
+    for line in _lines(msg) if str(msg) else [""]:
         typer.echo(f"error: {line}", err=True)
     raise typer.Exit(code)
 
@@ -164,7 +172,7 @@ def validate(paths: Optional[List[str]] = typer.Argument(None, help="TOML files,
             typer.echo(f"ok    {item}: {len(cases)} variant(s), {', '.join(map(str, counts))} particles")
         except (SpecError, ValueError) as e:
             bad += 1
-            for line in str(e).splitlines():
+            for line in _lines(e):
                 typer.echo(f"error {line if line.startswith(source + ':') else source + ': ' + line}", err=True)
     for name in sweep_items:  # every point resolved, size-checked and built (sweep.expand)
         try:
@@ -172,7 +180,7 @@ def validate(paths: Optional[List[str]] = typer.Argument(None, help="TOML files,
             typer.echo(f"ok    sweep {name}: {len(pts)} points")
         except (SpecError, ValueError) as e:
             bad += 1
-            for line in str(e).splitlines():
+            for line in _lines(e):
                 typer.echo(f"error {sweeps[name].name}: {line}", err=True)
     if bad:
         raise typer.Exit(1)

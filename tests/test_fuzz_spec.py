@@ -225,3 +225,16 @@ def test_the_fuzzed_loader_refuses_and_accepts():
     assert check_outcome(lambda: load_text(to_toml(bad).encode())) == "refused"
     assert check_outcome(lambda: resolve_raw(BASES["plate_hole"], SOURCE, None, parse_set(["spacing=[1"]))) \
         == "refused"
+
+
+def test_a_control_character_in_a_key_stays_on_its_error_line(tmp_path):
+    # found by the fuzz test above: a variant named "\x1e" (a record separator, which
+    # str.splitlines treats as a line break) split its one error over two lines
+    spec = read_toml(case_paths()["penalty_bounce"])
+    spec["variants"]["\x1e"] = 0
+    path = tmp_path / SOURCE
+    path.write_text(to_toml(spec))
+    r = CliRunner().invoke(app, ["show", str(path)])
+    assert r.exit_code == 2
+    err = r.stderr.strip().split("\n")
+    assert len(err) == 1 and err[0].startswith(f"error: {path}: variants.\\x1e: "), r.stderr

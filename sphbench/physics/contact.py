@@ -348,30 +348,42 @@ NORMALS3 = 3  # an edge has two faces, a corner three
 BOX_PAD = 1e-9
 
 
-@njit(cache=True)
-def _open_side(i, x, body, nstart, nidx, supp2):
-    """Whether the normal sum (4.1) of particle i over its same-body neighbours is at
-    least NORMAL_MIN of the sum of its weights (the weights of own_normals3)."""
-    inv_h = 2.0 / math.sqrt(supp2)
+@njit(cache=True, inline="always")
+def _normal_sum3(i, x, body, nstart, nidx, supp2, inv_h):
+    """The kernel-weighted normal sum (4.1) of particle i over its same-body neighbours
+    and the sum of its weights, (sx, sy, sz, sw). The loop body has no branch (an entry of
+    another body, beyond the support or at r = 0 adds a zero), so it vectorises where the
+    caller is compiled with fast-math flags (own_normals3); inlined, it is compiled with
+    the caller's flags."""
+    bi = body[i]
+    xi0 = x[i, 0]
+    xi1 = x[i, 1]
+    xi2 = x[i, 2]
     sx = 0.0
     sy = 0.0
     sz = 0.0
     sw = 0.0
     for k in range(nstart[i], nstart[i + 1]):
         j = nidx[k]
-        if body[j] != body[i]:
-            continue
-        dx = x[i, 0] - x[j, 0]
-        dy = x[i, 1] - x[j, 1]
-        dz = x[i, 2] - x[j, 2]
+        dx = xi0 - x[j, 0]
+        dy = xi1 - x[j, 1]
+        dz = xi2 - x[j, 2]
         r2 = dx * dx + dy * dy + dz * dz
-        if r2 < supp2 and r2 > 0.0:
-            r = math.sqrt(r2)
-            w = cubic_f_sel(r * inv_h) / r
-            sx += dx * w
-            sy += dy * w
-            sz += dz * w
-            sw += r * w
+        ok = (r2 < supp2) & (r2 > 0.0) & (body[j] == bi)
+        r = math.sqrt(r2)
+        w = cubic_f_sel(r * inv_h) / r if ok else 0.0
+        sx += dx * w
+        sy += dy * w
+        sz += dz * w
+        sw += r * w
+    return sx, sy, sz, sw
+
+
+@njit(cache=True, inline="always")
+def _open_side(i, x, body, nstart, nidx, supp2):
+    """Whether the normal sum (4.1) of particle i over its same-body neighbours is at
+    least NORMAL_MIN of the sum of its weights (the sums of own_normals3)."""
+    sx, sy, sz, sw = _normal_sum3(i, x, body, nstart, nidx, supp2, 2.0 / math.sqrt(supp2))
     return math.sqrt(sx * sx + sy * sy + sz * sz) >= NORMAL_MIN * sw
 
 
@@ -411,10 +423,9 @@ def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
 @njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)
 def own_normals3(x, body, flag, nstart, nidx, h, own):
     """Kernel-weighted normal (4.1) of every surface particle over all its same-body
-    neighbours; zero where the sum has no open side (shorter than NORMAL_MIN of its
-    weights). The loop body has no branch (an entry of another body, beyond the
-    support or at r = 0 adds a zero), so it vectorises as pass 1 does (with its
-    fast-math flags: the same sums in a fixed order of partial sums)."""
+    neighbours (_normal_sum3, vectorised as pass 1 with its fast-math flags: the same sums
+    in a fixed order of partial sums); zero where the sum has no open side (shorter than
+    NORMAL_MIN of its weights)."""
     n = x.shape[0]
     supp2 = 4.0 * h * h
     inv_h = 1.0 / h
@@ -424,27 +435,7 @@ def own_normals3(x, body, flag, nstart, nidx, h, own):
         own[i, 2] = 0.0
         if flag[i] == 0:
             continue
-        bi = body[i]
-        xi0 = x[i, 0]
-        xi1 = x[i, 1]
-        xi2 = x[i, 2]
-        sx = 0.0
-        sy = 0.0
-        sz = 0.0
-        sw = 0.0
-        for k in range(nstart[i], nstart[i + 1]):
-            j = nidx[k]
-            dx = xi0 - x[j, 0]
-            dy = xi1 - x[j, 1]
-            dz = xi2 - x[j, 2]
-            r2 = dx * dx + dy * dy + dz * dz
-            ok = (r2 < supp2) & (r2 > 0.0) & (body[j] == bi)
-            r = math.sqrt(r2)
-            w = cubic_f_sel(r * inv_h) / r if ok else 0.0
-            sx += dx * w
-            sy += dy * w
-            sz += dz * w
-            sw += r * w
+        sx, sy, sz, sw = _normal_sum3(i, x, body, nstart, nidx, supp2, inv_h)
         s = math.sqrt(sx * sx + sy * sy + sz * sz)
         if s > NORMAL_MIN * sw:
             own[i, 0] = sx / s

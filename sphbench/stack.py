@@ -75,7 +75,13 @@ GENERATOR_VERSION = "2"
 # the A.15 cycle), 2.4 was inexact, and NaN once p^3 was 0: the cycle ended at step 1,206.
 # The precursor grows into the wave, so 2.4's error there grew with it: by step 1,000 the
 # two differ by 3% of the largest velocity.
-GENERATOR_REVISION = "2.5"
+# 2.6: in 3D with the updated form and the cubic spline, pass 1 forms the contact term's
+# own normals (4.1) beside its sums (Contact.pass1_pair) instead of a loop of their own
+# (own_normals3): the same weights, summed in another order; and tensile_part3 skips the
+# power-of-two scaling where it changes no bit (art_stress.UNSCALED_RANGE). 300 tbc steps
+# from the peak-load frame of the cycle (skin held at 0.3, 30 rebuilds) agree with
+# revision 2.5 to 1.7e-11 of the largest velocity and 3.1e-12 of the largest stress.
+GENERATOR_REVISION = "2.6"
 
 
 # The pair loops are compiled with these LLVM fast-math flags: reassociation lets the

@@ -95,3 +95,18 @@ def test_scaling_leaves_the_in_range_values_to_the_bit():
         a = _ours(S, -0.3)
         for e in (-60, -7, 13):
             assert np.array_equal(_ours(np.ldexp(S, e), -0.3), np.ldexp(a, e))
+
+
+@pytest.mark.parametrize("size", [1e-90, 1e-30, 1.0, 1e30, 1e90])
+def test_the_unscaled_range_gives_the_bits_of_the_scaled_form(size):
+    """Inside art_stress.UNSCALED_RANGE the closed form works on the stress as it is; moved
+    out of the range by a power of two (2^±400), the same stress goes through the scaling:
+    both give the same bits (with the scale moved the other way, the result is the same
+    number)."""
+    rng = np.random.default_rng(11)
+    for k in range(300):
+        S = size * rng.normal(size=(3, 3))
+        S = 0.5 * (S + S.T)
+        a = _ours(S, -0.3)
+        for e in (400, -400):
+            assert np.array_equal(_ours(np.ldexp(S, e), np.ldexp(-0.3, -e)), a)

@@ -444,3 +444,32 @@ def test_pairs_evaluated_once_equal_both_rows_and_any_thread_count():
     assert np.abs(f).sum() > 0.05 and (np.abs(f[sc.group == 0]) > 0).any()  # in contact, columns too
     np.testing.assert_allclose(f, want, rtol=0, atol=1e-13 * np.abs(want).max())
     assert np.abs(f.sum(0)).max() < 1e-14 * np.abs(f).sum()
+
+
+def test_own_normals_of_pass_1_equal_the_contact_terms_loop():
+    """In 3D with the updated form and the cubic spline, pass 1 forms the own normals (4.1)
+    beside its sums (Contact.pass1_pair): on a pressed coarse array, after a step, they
+    equal own_normals3's (its own loop over the rows) to round-off, with the same particles
+    given a normal and the same given none. The total form keeps the term's own loop."""
+    from sphbench import catalogue
+    from tests.helpers import tbc_coarse
+
+    sim = Simulation(catalogue.resolve("tbc", "appendix", tbc_coarse(0.3)))
+    ct = next(t for t in sim.scene.stack.terms if isinstance(t, C.Contact))
+    assert ct.own_in_pass1 and "cn_wt" in sim.scene.stack.source()
+    sim.rebuild()
+    diag = np.zeros((60, len(sim.diag_cols)))
+    sim.advance(60, np.inf, diag)  # the cap presses and the columns slide on each other
+    st, e = sim.state, sim.state.extra
+    vals = sim.arguments(1, np.inf, None, dt=0.3)
+    sim.mod.pass1(*sim.scene.stack.call_args("pass1", vals, e))  # on the pressed state
+    fused = e["c_own"].copy()
+    ns, ni = sim.nlist
+    loop = np.zeros_like(fused)
+    C.own_normals3(st.x, e["c_body"], e["c_flag"], ns, ni, sim.scene.h, loop)
+    has = np.abs(loop).sum(1) > 0
+    assert has.sum() > 100
+    np.testing.assert_array_equal(np.abs(fused).sum(1) > 0, has)
+    np.testing.assert_allclose(fused, loop, rtol=0, atol=1e-14)
+    total = catalogue.resolve("tbc", "total_quadratic", tbc_coarse(0.3))
+    assert not next(t for t in Simulation(total).scene.stack.terms if isinstance(t, C.Contact)).own_in_pass1

@@ -24,6 +24,8 @@ JACOBI_SWEEPS = 30  # a 3 x 3 symmetric matrix is diagonal to round-off after 4 
 # (tests/test_art_stress3.py): with gaps of 0.001 to 0.1 of the spread the closed form is
 # within 1e-15 of the largest stress, as with wide gaps
 GAP_MIN = 1e-3
+# the largest stress entry's range in which tensile_part3 works on the stress unscaled
+UNSCALED_RANGE = (1e-100, 1e100)
 
 
 @njit(cache=True, inline="always")
@@ -110,15 +112,24 @@ def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     if s00 - a0 - a1 >= 0.0 and s11 - a0 - a2 >= 0.0 and s22 - a1 - a2 >= 0.0:
         return scale * s00, scale * s01, scale * s02, scale * s11, scale * s12, scale * s22
-    # the closed form on s scaled by a power of two near 1 / its largest entry (and the
-    # scale by its inverse): every operation below is then the same to the bit as on s
-    # itself, but p^3 and the squares cannot underflow (stresses of 1e-110, a wave's
-    # front arriving in a far column, gave p^3 = 0 and NaN) or overflow
+    # Outside UNSCALED_RANGE, the closed form on s scaled by a power of two near 1 / its
+    # largest entry (and the scale by its inverse): every operation below is then the same
+    # to the bit as on s itself, but p^3 and the squares cannot underflow (stresses of
+    # 1e-110, a wave's front arriving in a far column, gave p^3 = 0 and NaN) or overflow.
+    # Inside it the cubes of the largest entry stay within 1e-300 .. 1e300, so scaling
+    # would change no bit (only a product of entries below 1e-154 could underflow here,
+    # and it adds nothing beside the largest's): it is skipped, which saves 10% of the 3D
+    # stress update (tests/test_art_stress3.py compares the bits of both ways).
     big = max(max(abs(s00), abs(s11)), max(abs(s22), max(a0, max(a1, a2))))
     if big < 1e-290:  # subnormal territory: rotations, which take ratios only
         return _tensile_jacobi3(s00, s01, s02, s11, s12, s22, scale)
-    e = math.frexp(big)[1]
-    c2 = math.ldexp(1.0, -e)
+    if big > UNSCALED_RANGE[0] and big < UNSCALED_RANGE[1]:
+        c2 = 1.0
+        sc = scale
+    else:
+        e = math.frexp(big)[1]
+        c2 = math.ldexp(1.0, -e)
+        sc = scale * math.ldexp(1.0, e)
     # new names, not the arguments reassigned: numba inlines this function (inline="always")
     u00 = s00 * c2
     u01 = s01 * c2
@@ -126,7 +137,6 @@ def tensile_part3(s00, s01, s02, s11, s12, s22, scale):
     u11 = s11 * c2
     u12 = s12 * c2
     u22 = s22 * c2
-    sc = scale * math.ldexp(1.0, e)
     q = (u00 + u11 + u22) / 3.0
     b00 = u00 - q
     b11 = u11 - q

@@ -874,10 +874,12 @@ def contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, box, cstart, cmid, cmir
 
 @njit(cache=True)
 def contact_step3(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, own0, ref, nrm, tan, nn, box, cstart, cmid,
-                  cmir, cidx, cf, par):
-    """One 3D step of contact: own normals of the current positions, the normals
-    turned with them and their tangents (one loop), then the forces."""
-    own_normals3(x, body, flag, nstart, nidx, h, own)
+                  cmir, cidx, cf, par, own_in_pass1=False):
+    """One 3D step of contact: own normals of the current positions (unless pass 1 has
+    made them, ``own_in_pass1``: Contact.pass1_pair), the normals turned with them and
+    their tangents (one loop), then the forces."""
+    if not own_in_pass1:
+        own_normals3(x, body, flag, nstart, nidx, h, own)
     turn_frames3(x, flag, own, own0, ref, nrm, nn, tan, box, par[:, :, P_R].max(), par[:, :, P_DX].max())
     contact_forces3(x, v, m, dt, acc, grp, nrm, tan, nn, box, cstart, cmid, cmir, cidx, cf, par)
 
@@ -911,11 +913,53 @@ class Contact(Term):
         # the 2D step's normals read every surface particle's kernel row; the 3D term
         # works out a rigid member's flags and normals once (rebuild) and keeps them
         self.reads_rigid_rows = case.dimension == 2
+        # In 3D, with the updated form and the cubic spline, pass 1 forms the own normals'
+        # sums (4.1) beside its own: its loop has every entry's r, its inside test and the
+        # kernel's shape value fw = W / wfac, the weights of own_normals3, so a separate
+        # loop over the rows (11% of the A.15 step) is saved. Elsewhere (the total form,
+        # whose list and kernel are those of t = 0; another kernel, whose fw is not the
+        # cubic spline's) the contact step makes them (own_normals3).
+        self.own_in_pass1 = (case.dimension == 3 and case.kernel.kind == "cubic_spline"
+                             and case.physics.formulation != "total")
+        self.needs_w = self.own_in_pass1
+
+    def _fused(self, ctx) -> bool:
+        """Whether the step built for ctx makes the own normals in pass 1 (the snippets and
+        the step's call decide it alike)."""
+        return self.own_in_pass1 and ctx.dim == 3 and ctx.kernel == "cubic_spline" and not ctx.total
+
+    # own normals (4.1) in pass 1: the weight of an entry is W(r) / r (own_normals3's),
+    # over same-body entries inside the support; a flagged particle gets the unit sum
+    # where the sum has an open side (NORMAL_MIN of the weights), every other one zero
+    def pass1_init(self, ctx):
+        if not self._fused(ctx):
+            return ""
+        return "cn_0 = 0.0\ncn_1 = 0.0\ncn_2 = 0.0\ncn_w = 0.0\ncn_b = c_body[i]"
+
+    def pass1_pair(self, ctx):
+        if not self._fused(ctx):
+            return ""
+        return ("cn_wt = fw / r if inside & (c_body[j] == cn_b) else 0.0\n"
+                "cn_0 += d0 * cn_wt\ncn_1 += d1 * cn_wt\ncn_2 += d2 * cn_wt\ncn_w += r * cn_wt")
+
+    def pass1_store(self, ctx):
+        if not self._fused(ctx):
+            return ""
+        return f"""cn_s = math.sqrt(cn_0 * cn_0 + cn_1 * cn_1 + cn_2 * cn_2)
+if c_flag[i] != 0 and cn_s > {NORMAL_MIN!r} * cn_w:
+    c_own[i, 0] = cn_0 / cn_s
+    c_own[i, 1] = cn_1 / cn_s
+    c_own[i, 2] = cn_2 / cn_s
+else:
+    c_own[i, 0] = 0.0
+    c_own[i, 1] = 0.0
+    c_own[i, 2] = 0.0"""
 
     def step(self, ctx):
         if ctx.dim == 3:
             return ("contact_step3(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_own0, "
-                    "c_ref, c_nrm, c_tan, c_nn, c_box, c_start, c_mid, c_mir, c_index, c_f, c_par)")
+                    "c_ref, c_nrm, c_tan, c_nn, c_box, c_start, c_mid, c_mir, c_index, c_f, c_par, "
+                    f"{self._fused(ctx)})")
         return ("contact_step(x, v, m, h, dt, acc, nstart, nidx, c_body, c_grp, c_flag, c_own, c_nrm, c_nn, "
                 "c_start, c_index, c_par)")
 

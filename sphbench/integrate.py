@@ -76,14 +76,22 @@ class State:
 
 # kernel.skin = "auto": the Verlet skin starts at 0.15 spacings, just under the lattice
 # shell at sqrt(10) - 3 = 0.162 beyond the support 3 dx of h = 1.5 dx (a skin of 0.3 takes
-# in that shell of 8 neighbours: 36 list entries per lattice particle instead of 28), and
-# grows by half, up to 1.0, each time the kernel list lasted fewer than 12 steps (a fast
-# impact, where a build every few steps costs more than the extra pairs). It shrinks back
-# by the same factor, down to its start, each time a list lasted more than 48 steps (the
-# motion has slowed: a list of 3D contact at skin 1.0 holds 4 times the pairs of one at
-# 0.15). A list that lasts L steps at skin s lasts 1.5 L at 1.5 s, so the two bounds, 4
-# apart, do not alternate. It depends on step counts only, so a run stays reproducible.
-# Measured in benchmarks/README.md and docs/CONTACT3D.md (Cost).
+# in that shell of 8 neighbours: 36 list entries per lattice particle instead of 28). At
+# each rebuild it is set by the product L s of the last list's life L (steps) and its skin
+# s (spacings): the optimum of a step whose pair work grows with s and a rebuild that costs
+# a few steps' work. With lists that last L = lambda s steps, work per step
+# C (1 + d s / 2h) + k C / (lambda s) is least at lambda s^2 = L s = k 2h / d, 4 to 6 for a
+# rebuild of k = 4 steps (3D, 2D); a 3D contact list (radius 1.73) grows faster with s, so
+# its optimum is lower (docs/CONTACT3D.md, "The skin"). The skin grows by half, up to 1.0,
+# when the list lasted fewer than 12 steps and L s < 7.2 / 1.5^2 = 3.2 (a fast impact,
+# where a build every few steps costs more than the extra pairs), and shrinks back by the
+# same factor, down to its start, when L s > 7.2 (the motion has slowed: a list of 3D
+# contact at skin 1.0 holds 4 times the pairs of one at 0.15). At the start skin the
+# bounds are those of lives alone, 12 and 48 steps (revision 2.6 used those at every
+# skin, and a skin grown to 1.0 stayed there while lists lasted 12 to 48 steps). A list
+# that lasts L steps at skin s lasts 1.5 L at 1.5 s, so L s changes by 1.5^2 at a step of
+# the skin and the bounds, 1.5^2 apart, do not alternate. It depends on step counts only,
+# so a run stays reproducible. Measured in benchmarks/README.md and docs/CONTACT3D.md.
 AUTO_SKIN = {"start": 0.15, "grow": 1.5, "max": 1.0, "min_steps": 12, "max_steps": 48}
 
 # A step that moves some particle further than this fraction of h ends the run as unstable:
@@ -155,11 +163,13 @@ class Simulation:
         bench's phase split rebuilds without stepping in between)."""
         sc = self.scene
         if adapt and self.auto_skin and self.nlist is not None:
-            if self._since_build < AUTO_SKIN["min_steps"]:
+            life = self._since_build * self.skin / self.case.spacing  # L s, steps times spacings
+            most = AUTO_SKIN["max_steps"] * AUTO_SKIN["start"]  # 7.2: 48 steps at the start skin
+            if self._since_build < AUTO_SKIN["min_steps"] and life < most / AUTO_SKIN["grow"] ** 2:
                 # the lists lasted only a few steps: a wider skin (more pairs, fewer builds)
                 self.skin = min(self.skin * AUTO_SKIN["grow"], AUTO_SKIN["max"] * self.case.spacing)
-            elif self._since_build > AUTO_SKIN["max_steps"]:
-                # they last long: a narrower skin (fewer pairs in every step)
+            elif life > most:
+                # they last long for their skin: a narrower one (fewer pairs in every step)
                 self.skin = max(self.skin / AUTO_SKIN["grow"], AUTO_SKIN["start"] * self.case.spacing)
         self._since_build = 0
         if sc.stack.total:

@@ -615,8 +615,9 @@ class Kernel(Strict):
     kind: Literal["cubic_spline", "wendland_c2"] = "cubic_spline"
     h_over_dx: float = Field(1.5, gt=0.5, le=3.0)
     skin: Union[float, Literal["auto"]] = Field(
-        "auto", description="Verlet skin, in spacings, or 'auto': 0.15, grown by half (up to 1.0) each time "
-        "the kernel list lasted fewer than 12 steps (integrate.AUTO_SKIN)")
+        "auto", description="Verlet skin, in spacings, or 'auto': 0.15, grown by half (up to 1.0) when "
+        "the kernel list lasted fewer than 12 steps, narrowed back when its life in steps times its skin in "
+        "spacings passed 7.2 (integrate.AUTO_SKIN)")
 
     @field_validator("skin", mode="before")
     @classmethod

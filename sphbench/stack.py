@@ -81,7 +81,11 @@ GENERATOR_VERSION = "2"
 # power-of-two scaling where it changes no bit (art_stress.UNSCALED_RANGE). 300 tbc steps
 # from the peak-load frame of the cycle (skin held at 0.3, 30 rebuilds) agree with
 # revision 2.5 to 1.7e-11 of the largest velocity and 3.1e-12 of the largest stress.
-GENERATOR_REVISION = "2.6"
+# 2.7: the automatic skin narrows back by the product of a list's life and its skin, not by
+# the life alone (integrate.AUTO_SKIN): the same bounds at the start skin, so a run whose
+# skin never grows is the same to the bit; one whose skin grew keeps a narrower skin, and its
+# lists' order (cells of half the cutoff) differs from some rebuild on: round-off.
+GENERATOR_REVISION = "2.7"
 
 
 # The pair loops are compiled with these LLVM fast-math flags: reassociation lets the

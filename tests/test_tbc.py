@@ -91,3 +91,21 @@ def test_trend_change_is_the_largest_relative_change_from_the_smallest_x():
     assert _change(pts, None) == 1.0  # 2.0 / 1.0 - 1, the point at 0.6
     assert _change(pts, 0.4) == -0.5  # within mu <= 0.4: -50% outweighs +20%
     assert _change(pts[:1], None) is None
+
+
+def test_load_difference_bins_loading_and_unloading_apart():
+    from sphbench.report.tbc import binned_load, load_difference
+
+    # travel 0 -> 0.4 -> 0, four bins of 0.1 on each branch
+    d = np.array([0.05, 0.15, 0.25, 0.35, 0.4, 0.35, 0.25, 0.15, 0.05])
+    P = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 3.0, 2.0, 1.0, 0.0])
+    ref = {"_d": d, "_P": P, "_k": 4, "depth_reached": 0.4}
+    b = binned_load(ref)
+    # bins [a, a + 0.1): the peak sample at 0.4 lies on the last edge, in no bin; loading 1, 2, 3, 4,
+    # unloading 0 in [0, 0.1), 1, 2, 3 in [0.3, 0.4)
+    assert b.tolist() == [1.0, 2.0, 3.0, 4.0, 0.0, 1.0, 2.0, 3.0]
+    # the same curve sampled at other points of the same bins: no difference
+    assert load_difference(ref, ref) == 0.0
+    # a load 10% higher everywhere differs by 10%
+    hi = dict(ref, _P=1.1 * P)
+    assert abs(load_difference(hi, ref) - 0.1) < 1e-12

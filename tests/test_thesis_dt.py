@@ -14,7 +14,7 @@ def _without_time(case) -> dict:
 
 
 def test_thesis_dt_variants_change_the_step_only():
-    for name, ref in (("plate_hole", "appendix"), ("penalty_bounce", "penalty")):
+    for name, ref in (("plate_hole", "appendix"), ("penalty_bounce", "penalty"), ("tbc", "appendix")):
         c, r = resolve(name, "thesis_dt"), resolve(name, ref)
         assert c.time.dt == 1.0 and r.time.dt is None
         assert _without_time(c) == _without_time(r), name
@@ -22,7 +22,7 @@ def test_thesis_dt_variants_change_the_step_only():
 
 def test_thesis_step_is_courant_077_and_accepted():
     # the Appendix's c = 1.16 "particles/timestep" with dt = 1 on h = 1.5: c dt / h = 0.77
-    for name in ("plate_hole", "penalty_bounce"):
+    for name in ("plate_hole", "penalty_bounce", "tbc"):
         c = resolve(name, "thesis_dt")
         assert round(c.max_sound_speed(), 2) == 1.16
         assert round(c.max_sound_speed() * c.time.dt / c.h, 2) == 0.77

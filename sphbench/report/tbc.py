@@ -31,6 +31,14 @@ JSON keys (reports/tbc.json), lists in sweep order:
                                              variant's in hertz_sphere_error_variants,
                                              hertz_sphere_error_block_variants)
     particles, cycle_wall_seconds, cycle_particle_steps_per_second   of the tbc case's run
+    cycle_steps                              its number of steps (cfl 0.3)
+    thesis_dt_cycle_wall_seconds, thesis_dt_cycle_particle_steps_per_second, thesis_dt_cycle_steps
+                                             the same of its variant thesis_dt: the thesis's own time step, a
+                                             fixed dt = 1 (docs/PHYSICS.md 2.9)
+    thesis_dt_load_difference                that variant's load against the case's (tbc/appendix, cfl 0.3):
+                                             RMS over the bins of the difference of the mean loads in bins of
+                                             0.1 spacings of indenter travel (loading and unloading apart), over
+                                             the RMS of the case's binned load
     large_particles, large_columns, large_cycle_wall_seconds, large_cycle_particle_steps_per_second,
     large_peak_load, large_load_at_one_width, large_residual_load_ratio, large_columns_pressed,
     large_peak_memory_bytes                  the same of the tbc_large case (beyond the thesis: 2,025 columns
@@ -126,6 +134,31 @@ def analyse(ds) -> dict:
     ps = out["particles"] * out["steps"] / out["wall_seconds"] if out["wall_seconds"] > 0 else float("nan")
     out["particle_steps_per_second"] = ps
     return out
+
+
+def binned_load(r: dict, width: float = 0.1) -> np.ndarray:
+    """The mean load in bins of ``width`` of indenter travel, loading then unloading, from 0 to the
+    depth reached (NaN in a bin without a sample): curves sampled at different steps compared."""
+    d, P, k = r["_d"], r["_P"], r["_k"]
+    edges = np.arange(0.0, r["depth_reached"] + 1e-9, width)
+    out = []
+    for branch in (slice(0, k + 1), slice(k, None)):
+        dd, pp = d[branch], P[branch]
+        for a, b in zip(edges[:-1], edges[1:]):
+            inside = (dd >= a) & (dd < b)
+            out.append(float(pp[inside].mean()) if inside.any() else float("nan"))
+    return np.array(out)
+
+
+def load_difference(r: dict, ref: dict, width: float = 0.1) -> float | None:
+    """Relative RMS difference of r's binned load (binned_load) from ref's, over the bins both have."""
+    a, b = binned_load(r, width), binned_load(ref, width)
+    if a.shape != b.shape:
+        return None
+    ok = np.isfinite(a) & np.isfinite(b)
+    if not ok.any():
+        return None
+    return float(np.sqrt(np.mean((a[ok] - b[ok]) ** 2)) / np.sqrt(np.mean(b[ok] ** 2)))
 
 
 def hertz_error(res: dict, case) -> tuple[float, np.ndarray, np.ndarray]:
@@ -381,7 +414,15 @@ def report(name: str, out_dir):
         "particles": base["particles"] if base else None,
         "cycle_wall_seconds": base["wall_seconds"] if base else None,
         "cycle_particle_steps_per_second": base["particle_steps_per_second"] if base else None,
+        "cycle_steps": base["steps"] if base else None,
     }
+    tdt = res.get("tbc/thesis_dt")
+    out.update({
+        "thesis_dt_cycle_wall_seconds": tdt["wall_seconds"] if tdt else None,
+        "thesis_dt_cycle_particle_steps_per_second": tdt["particle_steps_per_second"] if tdt else None,
+        "thesis_dt_cycle_steps": tdt["steps"] if tdt else None,
+        "thesis_dt_load_difference": load_difference(tdt, base) if tdt and base else None,
+    })
     big, big_ds = res.get("tbc_large/appendix"), large.get("appendix")
     pressed, ncols = columns_pressed(big_ds, big) if big else (None, None)
     def of_big(q):
@@ -418,9 +459,9 @@ def report(name: str, out_dir):
     pdf = out_dir / f"{name}.pdf"
     with pdf_pages(pdf) as pages:
         save_page(pages, _curve_page([(k, r, None) for k, r in res.items() if k.startswith(("tbc/", "tbc_block/"))],
-                                     "A.15 load against indenter displacement: each tbc variant run (appendix: mu 0; "
-                                     "mu0.2; total_quadratic)\nand the solid block with each scheme (tbc_block: "
-                                     "thesis, total_quadratic; Figs 7.5a, 7.7)"))
+                                     "A.15 load against indenter displacement: each tbc variant run\n(appendix: mu 0; "
+                                     "mu0.2; total_quadratic; thesis_dt: appendix at dt = 1)\nand the solid block with each "
+                                     "scheme (tbc_block: thesis, total_quadratic; Figs 7.5a, 7.7)"))
         save_page(pages, _curve_page([(f"tbc_friction mu {m:g}", r, None) for m, r in mu_res],
                                      "A.15 load against displacement at each mu, w/t 0.01 (tbc_friction; Fig. 7.7)"))
         save_page(pages, _curve_page([(f"tbc_friction_quadratic mu {m:g}", r, None) for m, r in mu_q],

@@ -5,7 +5,7 @@ skins (the first round also warms the caches). Wall time, --threads threads.
 
     python benchmarks/skin_cost.py --run results/tbc/<run>/run.nc --frame 20 --threads 2
 
-docs/CONTACT3D.md ("The skin") reads it with the lives of the lists (benchmarks/skin_history.py):
+docs/CONTACT3D.md ("Revision 2.7") reads it with the lives of the lists (benchmarks/skin_history.py):
 a step's work at skin s against a rebuild's.
 """
 from __future__ import annotations

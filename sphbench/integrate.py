@@ -82,7 +82,7 @@ class State:
 # a few steps' work. With lists that last L = lambda s steps, work per step
 # C (1 + d s / 2h) + k C / (lambda s) is least at lambda s^2 = L s = k 2h / d, 4 to 6 for a
 # rebuild of k = 4 steps (3D, 2D); a 3D contact list (radius 1.73) grows faster with s, so
-# its optimum is lower (docs/CONTACT3D.md, "The skin"). The skin grows by half, up to 1.0,
+# its optimum is lower (docs/CONTACT3D.md, "Revision 2.7"). The skin grows by half, up to 1.0,
 # when the list lasted fewer than 12 steps and L s < 7.2 / 1.5^2 = 3.2 (a fast impact,
 # where a build every few steps costs more than the extra pairs), and shrinks back by the
 # same factor, down to its start, when L s > 7.2 (the motion has slowed: a list of 3D

@@ -154,6 +154,34 @@ def test_auto_skin_shrinks_back_when_the_lists_last_long():
     assert sizes[-1] >= AUTO_SKIN["start"] - 1e-12
 
 
+def test_auto_skin_follows_the_product_of_a_lists_life_and_its_skin():
+    """Revision 2.7 (integrate.AUTO_SKIN): at the start skin the bounds are lives of 12 and 48
+    steps; at any skin the skin narrows once L s > 7.2 (steps times spacings) and grows only
+    while L < 12 and L s < 3.2, so a skin grown to 1.0 narrows after a list of 20 steps."""
+    from sphbench.integrate import AUTO_SKIN, Simulation
+    from tests.helpers import block_case
+
+    sim = Simulation(block_case(6, 6, steps=4, spacing=0.5))
+    sim.rebuild()
+    sp = sim.case.spacing
+
+    def after(skin, life):  # the skin the next rebuild picks after a list of `life` steps at `skin`
+        sim.skin, sim._since_build = skin * sp, life
+        sim.rebuild()
+        return sim.skin / sp
+
+    g, s0 = AUTO_SKIN["grow"], AUTO_SKIN["start"]
+    assert after(s0, 11) == pytest.approx(g * s0)  # L < 12: grows
+    assert after(s0, 30) == pytest.approx(s0)  # 12 <= L <= 48: kept
+    assert after(s0, 49) == pytest.approx(s0)  # L s > 7.2, but already the least skin
+    assert after(1.0, 20) == pytest.approx(1.0 / g)  # L s = 20 > 7.2: narrows (revision 2.6 kept it)
+    assert after(1.0, 7) == pytest.approx(1.0)  # L s = 7: kept
+    assert after(0.5, 10) == pytest.approx(0.5)  # L < 12 but L s = 5 > 3.2: kept, not grown
+    assert after(0.5, 6) == pytest.approx(0.5 * g)  # L s = 3: grows
+    assert after(0.5, 15) == pytest.approx(0.5 / g)  # L s = 7.5: narrows
+    assert after(1.0, 2) == pytest.approx(AUTO_SKIN["max"])  # grows, but not past the largest
+
+
 @pytest.mark.parametrize("dim", [2, 3])
 def test_counts_are_the_row_lengths(dim):
     rng = np.random.default_rng(11)

@@ -42,14 +42,15 @@ def _from_frame(sim, path, k):
     st.sig[:] = sig
 
 
-def _step_cpu(sim, diag, reps):
+def _step_cpu(sim, diag, reps, clock=time.process_time):
     """CPU ms of one step (Simulation.advance), median over reps calls of 4 steps; a list
-    rebuild that a call asks for is made outside the timing."""
+    rebuild that a call asks for is made outside the timing. ``clock``: time.perf_counter
+    for wall time (benchmarks/skin_cost.py)."""
     ts = []
     while len(ts) < reps:
-        t0 = time.process_time()
+        t0 = clock()
         done, _, code, _ = sim.advance(4, np.inf, diag)
-        dt = time.process_time() - t0
+        dt = clock() - t0
         if done == 4:
             ts.append(dt / 4)
         if code == 1:

@@ -11,7 +11,6 @@ a step's work at skin s against a rebuild's.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -20,7 +19,7 @@ import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from contact3d_phases import _from_frame  # noqa: E402
+from contact3d_phases import _from_frame, _step_cpu  # noqa: E402
 
 
 def main():
@@ -37,7 +36,7 @@ def main():
     numba.set_num_threads(a.threads)
 
     from sphbench.catalogue import resolve
-    from sphbench.integrate import STATUS_REBUILD, Simulation
+    from sphbench.integrate import Simulation
 
     sim = Simulation(resolve(a.case, a.variant))
     _from_frame(sim, a.run, a.frame)
@@ -56,16 +55,9 @@ def main():
             t0 = time.perf_counter()
             sim._check_crossing()
             tc = time.perf_counter() - t0
-            ts = []
-            while len(ts) < a.calls:
-                t0 = time.perf_counter()
-                done, _, code, _ = sim.advance(4, np.inf, diag)
-                if done == 4:
-                    ts.append((time.perf_counter() - t0) / 4)
-                if code == STATUS_REBUILD:
-                    sim.rebuild(adapt=False)
+            step = _step_cpu(sim, diag, a.calls, clock=time.perf_counter)
             ce = f"  contact entries {len(sim.state.extra['c_index']):9,d}" if contact else ""
-            print(f"  skin {s:.4f}: kernel entries {len(sim.nlist[1]):9,d}{ce}  step {1e3 * statistics.median(ts):6.1f}"
+            print(f"  skin {s:.4f}: kernel entries {len(sim.nlist[1]):9,d}{ce}  step {step:6.1f}"
                   f"  rebuild {1e3 * tr:5.0f}  crossing check {1e3 * tc:5.0f}")
 
 

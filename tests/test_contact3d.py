@@ -229,21 +229,29 @@ def test_head_on_blocks_conserve_momentum_and_rebound():
 
 
 @pytest.mark.slow
-def test_block_sliding_on_a_plate_decelerates_at_mu_g():
+@pytest.mark.parametrize("direction", [(1.0, 0.0), (0.0, 1.0), (0.8, 0.6)])
+def test_block_sliding_on_a_plate_decelerates_at_mu_g(direction):
+    """A 6 x 4 x 2 block sliding on a fixed plate under gravity, along a lattice axis or
+    across it: the friction acts against the slip in the tangent plane, so the speed falls
+    at mu g (measured 0.995 in each direction) and the block keeps its heading (measured:
+    within 0.0015 degrees along an axis, 0.082 degrees at (0.8, 0.6))."""
     mu, g, v0 = 0.4, 0.001, 0.05
-    case = _case3([_box("plate", [0, 0, 0], [30, 8, 2], motion="fixed"),
-                   _box("block", [2, 2, 2], [6, 4, 2], [v0, 0, 0])],
+    case = _case3([_box("plate", [0, 0, 0], [30, 12, 2], motion="fixed"),
+                   _box("block", [2, 2, 2], [6, 4, 2], [v0 * direction[0], v0 * direction[1], 0.0])],
                   [{"bodies": ["plate", "block"], "mode": "contact", "mu": mu}],
                   physics={"viscosity": {"alpha": 1.0}, "body_force": [0.0, 0.0, -g]}, steps=500,
                   output={"frames": 2, "diagnostics_every": 1})
     ds = Simulation(case).run(None).dataset
     M = ds.mass.values[ds.body.values == 1].sum()
-    vx = ds.momentum_x.values / M
+    vx, vy = ds.momentum_x.values / M, ds.momentum_y.values / M
+    speed = np.hypot(vx, vy)
     t = ds.time_of_step.values
-    sel = (vx < 0.9 * v0) & (vx > 0.2 * v0)
+    sel = (speed < 0.9 * v0) & (speed > 0.2 * v0)
     assert sel.sum() > 50
-    slope = np.polyfit(t[sel], vx[sel], 1)[0]
-    assert -slope / (mu * g) == pytest.approx(1.0, abs=0.15)
+    slope = np.polyfit(t[sel], speed[sel], 1)[0]
+    assert -slope / (mu * g) == pytest.approx(1.0, abs=0.02)
+    heading = np.degrees(np.arctan2(vy[sel], vx[sel]) - math.atan2(direction[1], direction[0]))
+    assert np.abs(heading).max() < 0.1
 
 
 # ---------------------------------------------------------------- body arrays

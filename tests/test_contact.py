@@ -388,3 +388,64 @@ def test_zone_owners():
     assert owners(free_free) == (1.0, 1.0)
     assert owners(fixed_free, zones="both") == (1.0, 1.0)
     assert owners(free_free, zones="second") == (0.0, 1.0)
+
+
+def _strip(w, n=12):
+    """A lattice strip w particles across and n high (cell centres)."""
+    X, Y = np.meshgrid(np.arange(w) + 0.5, np.arange(n) + 0.5)
+    return np.stack([X.ravel(), Y.ravel()], 1)
+
+
+@pytest.mark.parametrize("w", [2, 3, 4])
+def test_normals_of_a_body_two_to_four_particles_across(w):
+    """On a strip this thin the corners' neighbours are corners too, and the other side's
+    face particles are within reach: the two normals turned furthest were the two sides,
+    180 degrees apart (w 3 and 4: the top particles carried +x and -x, no +y), or one
+    diagonal (w 2). Now each top and bottom corner carries its two faces' normals exactly,
+    no particle two normals more than CORNER_MAX_ANGLE apart, and every top-row particle
+    a normal within 6 degrees of +y (measured: 0 in the corners, 5.3 beside them)."""
+    p = _strip(w)
+    flag, own, nrm, nn = _surface(p)
+    for (cx, cy), want in {(0.5, 0.5): {(-1.0, 0.0), (0.0, -1.0)}, (w - 0.5, 0.5): {(1.0, 0.0), (0.0, -1.0)},
+                           (0.5, 11.5): {(-1.0, 0.0), (0.0, 1.0)}, (w - 0.5, 11.5): {(1.0, 0.0), (0.0, 1.0)}}.items():
+        k = int(np.flatnonzero((p[:, 0] == cx) & (p[:, 1] == cy))[0])
+        assert nn[k] == 2
+        assert {tuple(np.round(nrm[k, q], 12) + 0.0) for q in range(2)} == want
+    two = np.flatnonzero(nn == 2)
+    assert (np.einsum("ij,ij->i", nrm[two, 0], nrm[two, 1]) > math.cos(C.CORNER_MAX_ANGLE)).all()
+    top = np.flatnonzero(p[:, 1] == 11.5)
+    up = np.array([nrm[k, :nn[k], 1].max() for k in top])
+    assert (up > math.cos(math.radians(6.0))).all()
+
+
+def test_strip_three_across_pressed_by_a_punch_stays_upright():
+    """A strip 3 x 12 held at its two bottom rows, pressed by a flat punch over its whole
+    top (the strip's zones, as A.15's columns carry theirs). With the side normals on its
+    top particles (before) the punch's first touch pushed the top sideways with the full
+    penalty and threw it over (measured under a punch 17 wide: its top 7 spacings to the side by
+    t = 300). Now the load is
+    along the punch's motion, and the strip's top row stays above its base, pressed alike on
+    both sides (the corners 0.027 lower than the middle, measured)."""
+    strip = {"name": "strip", "geometry": {"shape": {"kind": "rectangle", "origin": [0, 0], "size": [3, 12]}}}
+    punch = {"name": "punch", "geometry": {"shape": {"kind": "rectangle", "origin": [-2, 13], "size": [7, 2]}}}
+    case = _two_body([strip, punch], [{"bodies": ["strip", "punch"], "mode": "contact", "R_contact": 1.0,
+                                       "stiffness": 1.0, "zones": "first"}],
+                     physics={"viscosity": {"alpha": 1.0}, "xsph": {"eps": 0.5},
+                              "artificial_stress": {"n": 6, "eps": 0.3, "pairs": "all"}},
+                     conditions=[{"name": "push", "body": "punch", "velocity": [0.0, -0.005]},
+                                 {"name": "base", "body": "strip", "velocity": [0.0, 0.0],
+                                  "select": {"kind": "box", "lo": [-1e9, -1.0], "hi": [1e9, 2.0]}}],
+                     time={"t_end": 400.0}, output={"frames": 4, "diagnostics_every": 5})
+    res = Simulation(case).run(None)
+    assert res.status == "complete"
+    ds = res.dataset
+    P, Px = ds.force_push_y.values, ds.force_push_x.values
+    assert P[-1] > 0.1  # pressed by 0.92 at the end (the punch 2 down from 2 above)
+    assert np.abs(Px).max() < 1e-9 * np.abs(P).max()  # the load is along the punch's motion
+    x0, x = ds.position.values[0], ds.position.values[-1]
+    s = ds.body.values == 0
+    top = s & (x0[:, 1] == 11.5)
+    assert np.abs(x[top, 0] - x0[top, 0]).max() < 0.2
+    assert np.ptp(x[top, 1]) < 0.05
+    xs, ys = x[top][np.argsort(x0[top, 0])].T
+    assert abs(xs[0] + xs[2] - 3.0) < 1e-9 and abs(xs[1] - 1.5) < 1e-9 and abs(ys[0] - ys[2]) < 1e-9  # symmetric

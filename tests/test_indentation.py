@@ -89,27 +89,26 @@ def test_tiny_plastic_indentation_loads_and_unloads(tmp_path, monkeypatch):
     assert r["plastic_work"] > r["plastic_dissipation"] * 0.5
 
 
-ELASTIC_CONTACT_XFAIL = pytest.mark.xfail(
-    strict=True,
-    reason="measured with issue 3's penalty contact on this 9-particle indenter (the catalogue's "
-           "stiffness 1.0), with the thesis's scheme: every indenter particle counts as a corner and "
-           "keeps its own normal, the apex's pointing straight down; during the withdrawal the two "
-           "block particles under it close up (0.01 apart at t = 9000) and stay in the apex's zone: "
-           "44% of the peak load left at depth 0 (12% with stiffness 0.3). With the kernel gradient "
-           "correction (elastic_corrected, tested below) the block unloads (0.2%), and the "
-           "Appendix-size case unloads to 0 either way")
-
-
-@pytest.mark.parametrize("variant", [pytest.param("elastic", marks=ELASTIC_CONTACT_XFAIL), "elastic_corrected",
-                                     "plastic"])
+@pytest.mark.parametrize("variant", ["elastic", "elastic_corrected", "plastic"])
 def test_tiny_contact_indentation_unloads(variant, tmp_path):
     """Penalty contact (issue 3) at the Appendix's speed: the indenter leaves the
-    block by full withdrawal; the plastic block keeps a dent."""
+    block by full withdrawal; the plastic block keeps a dent.
+
+    The 9-particle indenter (rows of 1, 3, 5) is a body one to five particles across: its
+    apex carries the normals of its two faces (+-48 degrees from straight down), as the
+    Appendix-size indenter's does (docs/PHYSICS.md section 3). Before, every particle kept
+    its own normal, the apex's straight down; the elastic block's two particles under it
+    then closed up during the withdrawal and stayed in the apex's zone (44% of the peak
+    load left at depth 0: this test failed for `elastic`). Now it unloads (1.6% left,
+    measured). The plastic block is pressed to a depth of 1.0 (to 0.6 the two top particles
+    either side of the apex are parted sideways, by 0.43 each, and hardly lowered: a dent of
+    0.04, below the lattice's resolution); it keeps a dent of 1.03 (measured)."""
     import json
 
     from sphbench.runner import run_case
 
-    res = run_case(tiny(variant, v=1e-4, turn=6000.0))
+    turn = 10000.0 if variant == "plastic" else 6000.0
+    res = run_case(tiny(variant, v=1e-4, turn=turn))
     assert res.status == "complete"
     _, js = report_case("indentation", tmp_path / "rep")
     r = json.loads(js.read_text())[variant]
@@ -121,7 +120,7 @@ def test_tiny_contact_indentation_unloads(variant, tmp_path):
         assert abs(r["residual_depth"]) < 0.05  # and springs back: no dent
     if variant == "plastic":
         assert r["max_von_mises_over_yield"] <= 1.0 + 1e-6
-        assert r["residual_depth"] > 0.1  # a permanent dent (0.29 of a 0.6 indentation)
+        assert r["residual_depth"] > 0.5  # a permanent dent (1.03 of a 1.0 indentation)
         assert r["plastic_work"] > 0 and r["plastic_dissipation"] > 0
 
 

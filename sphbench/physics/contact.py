@@ -102,6 +102,10 @@ from .base import Term
 SURFACE_FRACTION = 0.75
 CORNER_FRACTION = 0.50
 CORNER_MIN_ANGLE = math.radians(60.0)  # a lattice disc's steps turn 41 deg, a square corner 90
+# the two faces of a convex corner are less than 180 degrees apart: two normals further
+# apart are the two sides of a body one to four particles across (2D corners)
+CORNER_MAX_ANGLE = math.radians(150.0)
+FACE_MIN2 = 1  # 2D: a face's line holds at least this many neighbours (the top of a strip two across: one)
 NORMALS = 2  # normals a particle may carry (2D corners)
 # a sum (4.1) shorter than this fraction of the sum of its weights has no open side
 # (the middle row of a body three particles thick): no normal, no zone. A flat
@@ -153,14 +157,38 @@ def surface_flags(x, body, nstart, nidx, supp2, full, flag):
             flag[i] = 0
 
 
+@njit(cache=True, inline="always")
+def _face_support2(i, cx, cy, x, body, nstart, nidx, supp2, tol, flat):
+    """How many same-body neighbours of i lie on the line through x_i normal to c
+    (|r.c| < flat); -1 when one lies further than tol outside along c (c is not the
+    normal of an open face). The 2D form of _face_support."""
+    cnt = 0
+    for k in range(nstart[i], nstart[i + 1]):
+        j = nidx[k]
+        if body[j] != body[i]:
+            continue
+        dx = x[j, 0] - x[i, 0]
+        dy = x[j, 1] - x[i, 1]
+        if dx * dx + dy * dy >= supp2:
+            continue
+        rc = dx * cx + dy * cy
+        if rc > tol:
+            return -1
+        if abs(rc) < flat:
+            cnt += 1
+    return cnt
+
+
 @njit(parallel=True, cache=True)
-def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, nn):
+def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, nn, dxs=0.0):
     """Kernel-weighted normals (4.1) of surface particles: own[i] is particle i's
     normal, nrm[i, :nn[i]] the normals its zone uses (two at a corner). With
     exclude_surface, other surface particles are left out of the sum (the
-    thesis's variant) unless that leaves nothing."""
+    thesis's variant) unless that leaves nothing. dxs: the lattice spacing, for the
+    open-face test of the corner normals (OPEN_TOL spacings; default h / 1.5)."""
     n = x.shape[0]
     supp = 2.0 * h
+    tol = OPEN_TOL * (dxs if dxs > 0.0 else h / 1.5)
     for i in prange(n):
         own[i, 0] = 0.0
         own[i, 1] = 0.0
@@ -219,11 +247,81 @@ def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, n
             if jhi < 0 or ang > hi:
                 hi = ang
                 jhi = j
-        if jlo >= 0 and hi - lo > CORNER_MIN_ANGLE:
+        if jlo >= 0 and CORNER_MIN_ANGLE < hi - lo < CORNER_MAX_ANGLE:
             nrm[i, 0, 0] = own[jlo, 0]
             nrm[i, 0, 1] = own[jlo, 1]
             nrm[i, 1, 0] = own[jhi, 0]
             nrm[i, 1, 1] = own[jhi, 1]
+            nn[i] = 2
+            continue
+        # No two faces that way: either the particle keeps its own normal (a lattice
+        # disc's steps), or it is a corner of a body one to four particles across, whose
+        # faces have few or no face particles (flag 1) and whose other side's face
+        # particles are within reach (the two furthest turned are then the two sides, 180
+        # degrees apart, or one side only). There the faces are picked as in 3D
+        # (corner_normals3): candidates are the own normals of the surface neighbours, the
+        # own normal, and the own normal less its part along the first face picked; a
+        # face's normal is open (no same-body neighbour more than OPEN_TOL outside along
+        # it) and has at least FACE_MIN2 neighbours on its line (within FACE_FLAT); the
+        # first face has the most, the second the most of those more than
+        # CORNER_MIN_ANGLE from the first. With one face found the own normal stays.
+        tol2 = tol
+        flat = FACE_FLAT * tol / OPEN_TOL
+        f0x = 0.0
+        f0y = 0.0
+        best = -1
+        for k in range(nstart[i] - 1, nstart[i + 1]):
+            if k < nstart[i]:  # the own normal first
+                cx = ox
+                cy = oy
+            else:
+                j = nidx[k]
+                if body[j] != body[i] or flag[j] == 0 or own[j, 0] == 0.0 and own[j, 1] == 0.0:
+                    continue
+                cx = own[j, 0]
+                cy = own[j, 1]
+            cnt = _face_support2(i, cx, cy, x, body, nstart, nidx, supp * supp, tol2, flat)
+            if cnt >= FACE_MIN2 and cnt > best:
+                best = cnt
+                f0x = cx
+                f0y = cy
+        if best < 0:
+            continue
+        cmin = math.cos(CORNER_MIN_ANGLE)
+        f1x = 0.0
+        f1y = 0.0
+        best1 = -1
+        for k in range(nstart[i] - 1, nstart[i + 1] + 1):
+            if k < nstart[i]:  # the own normal less its part along the first face
+                d = ox * f0x + oy * f0y
+                cx = ox - d * f0x
+                cy = oy - d * f0y
+                s = math.sqrt(cx * cx + cy * cy)
+                if s < 0.1:
+                    continue
+                cx /= s
+                cy /= s
+            elif k == nstart[i + 1]:  # the own normal
+                cx = ox
+                cy = oy
+            else:
+                j = nidx[k]
+                if body[j] != body[i] or flag[j] == 0 or own[j, 0] == 0.0 and own[j, 1] == 0.0:
+                    continue
+                cx = own[j, 0]
+                cy = own[j, 1]
+            if cx * f0x + cy * f0y > cmin:
+                continue
+            cnt = _face_support2(i, cx, cy, x, body, nstart, nidx, supp * supp, tol2, flat)
+            if cnt >= FACE_MIN2 and cnt > best1:
+                best1 = cnt
+                f1x = cx
+                f1y = cy
+        if best1 >= 0:
+            nrm[i, 0, 0] = f0x
+            nrm[i, 0, 1] = f0y
+            nrm[i, 1, 0] = f1x
+            nrm[i, 1, 1] = f1y
             nn[i] = 2
 
 
@@ -303,7 +401,7 @@ def contact_forces(x, v, m, dt, acc, body, flag, nrm, nn, cstart, cidx, par):
 def contact_step(x, v, m, h, dt, acc, nstart, nidx, body, grp, flag, own, nrm, nn, cstart, cidx, par):
     """One step of contact: normals of the current positions, then the forces (the
     parameters by declared body, grp)."""
-    surface_normals(x, body, flag, nstart, nidx, h, EXCLUDE_SURFACE, own, nrm, nn)
+    surface_normals(x, body, flag, nstart, nidx, h, EXCLUDE_SURFACE, own, nrm, nn, par[:, :, P_DX].max())
     contact_forces(x, v, m, dt, acc, grp, flag, nrm, nn, cstart, cidx, par)
 
 

@@ -101,7 +101,7 @@ def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
     body = np.concatenate(bid)
     group = np.concatenate(gid)
     check_overlap(case, x, group)
-    notes = split_warnings(case, x, v, group)
+    notes = split_warnings(case, x, v, group) + contact_warnings(case, x, body, group)
     for line in notes:
         _warn_once(case, line)
     n = len(x)
@@ -235,6 +235,53 @@ def split_warnings(case: Case, x: np.ndarray, v: np.ndarray, group: np.ndarray) 
                            f"declared): they pass through each other; declare the pair (mode = 'kernel' joins "
                            f"them, 'contact', or 'none' to keep them apart without this line), or make them one "
                            f"body with a velocity_profile")
+    return out
+
+
+def contact_warnings(case: Case, x: np.ndarray, body: np.ndarray, group: np.ndarray) -> list[str]:
+    """Warning lines for bodies in penalty contact whose particles start closer than their
+    R_contact: the penalty then pushes them apart from the first step, as if they had
+    been pressed together. R_contact is a length, so a case run at a finer spacing with
+    the catalogue's R_contact (one spacing at its own) starts with every gap of a body
+    array or every touching pair inside the zones (A.15 at spacing 0.5: neighbouring
+    columns 0.52 apart under R_contact 1.0 went unstable at step 81). Pairs exactly
+    R_contact apart (the catalogue's "just touching" starts) are not warned about."""
+    from scipy.spatial import cKDTree
+
+    names = [b.name for b in case.bodies]
+    tol = 1e-6 * case.spacing
+    out = []
+
+    def advice(R, dmin):
+        return (f"the penalty pushes them apart from the first step. R_contact is a length ({R / case.spacing:.3g} "
+                f"spacings of {case.spacing:g} here); to start them just touching make it at most {dmin:.4g}")
+
+    trees: dict = {}
+    for it in case.interactions:
+        if it.mode != "contact":
+            continue
+        a, b = names.index(it.bodies[0]), names.index(it.bodies[1])
+        if b not in trees:
+            trees[b] = cKDTree(x[group == b])
+        dist, _ = trees[b].query(x[group == a], distance_upper_bound=it.R_contact - tol)
+        close = np.isfinite(dist) & (dist < it.R_contact - tol)
+        if close.any():
+            dmin = float(dist[close].min())
+            out.append(f"contact {names[a]!r}-{names[b]!r}: {int(close.sum())} particles of {names[a]!r} start within "
+                       f"R_contact = {it.R_contact:g} of {names[b]!r} (the closest {dmin:.4g} apart): " + advice(it.R_contact, dmin))
+    for k, bd in enumerate(case.bodies):
+        arr = bd.array
+        if arr is None or arr.mode != "contact":
+            continue
+        idx = np.flatnonzero(group == k)
+        pairs = cKDTree(x[idx]).query_pairs(arr.R_contact - tol, output_type="ndarray")
+        if len(pairs):
+            pairs = pairs[body[idx[pairs[:, 0]]] != body[idx[pairs[:, 1]]]]
+        if len(pairs):
+            dmin = float(np.linalg.norm(x[idx[pairs[:, 0]]] - x[idx[pairs[:, 1]]], axis=1).min())
+            out.append(f"bodies.{bd.name}.array: {len(pairs)} pairs of particles of neighbouring members start within "
+                       f"R_contact = {arr.R_contact:g} of each other (the closest {dmin:.4g} apart: the gap and "
+                       f"one spacing): " + advice(arr.R_contact, dmin))
     return out
 
 

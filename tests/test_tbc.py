@@ -109,3 +109,21 @@ def test_load_difference_bins_loading_and_unloading_apart():
     # a load 10% higher everywhere differs by 10%
     hi = dict(ref, _P=1.1 * P)
     assert abs(load_difference(hi, ref) - 0.1) < 1e-12
+
+
+def test_contact_that_starts_inside_the_zones_is_warned():
+    """R_contact is a length: the coarse array at spacing 0.5 with A.15's R_contact 1.0 starts
+    with neighbouring columns 0.52 apart and the indenter 0.41 from the columns' tops, inside
+    their zones (that run went unstable at step 81, measured). Each contact gets one warning
+    line naming it and the largest R_contact that starts just touching; the Appendix's
+    spacing (columns 1.02 apart, the indenter exactly R_contact above) gets none."""
+    from sphbench.scene import build_scene, contact_warnings
+
+    for spacing, expect in ((1.0, 0), (0.5, 2)):
+        case = catalogue.resolve("tbc", "appendix", {**tbc_coarse(), "spacing": spacing})
+        sc = build_scene(case)
+        lines = contact_warnings(case, sc.x, sc.body, sc.group)
+        assert len(lines) == expect
+    assert lines[0].startswith("contact 'columns'-'indenter': ") and "at most 0.4102" in lines[0]
+    assert lines[1].startswith("bodies.columns.array: ") and "the closest 0.52 apart" in lines[1]
+    assert "2 spacings of 0.5" in lines[1]

@@ -265,7 +265,6 @@ def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, n
         # it) and has at least FACE_MIN2 neighbours on its line (within FACE_FLAT); the
         # first face has the most, the second the most of those more than
         # CORNER_MIN_ANGLE from the first. With one face found the own normal stays.
-        tol2 = tol
         flat = FACE_FLAT * tol / OPEN_TOL
         f0x = 0.0
         f0y = 0.0
@@ -280,7 +279,7 @@ def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, n
                     continue
                 cx = own[j, 0]
                 cy = own[j, 1]
-            cnt = _face_support2(i, cx, cy, x, body, nstart, nidx, supp * supp, tol2, flat)
+            cnt = _face_support2(i, cx, cy, x, body, nstart, nidx, supp * supp, tol, flat)
             if cnt >= FACE_MIN2 and cnt > best:
                 best = cnt
                 f0x = cx
@@ -312,7 +311,7 @@ def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, n
                 cy = own[j, 1]
             if cx * f0x + cy * f0y > cmin:
                 continue
-            cnt = _face_support2(i, cx, cy, x, body, nstart, nidx, supp * supp, tol2, flat)
+            cnt = _face_support2(i, cx, cy, x, body, nstart, nidx, supp * supp, tol, flat)
             if cnt >= FACE_MIN2 and cnt > best1:
                 best1 = cnt
                 f1x = cx

@@ -1,5 +1,7 @@
 """Which stored runs count (sphbench/runs.py): reuse only of the current engine's runs of
 the same spec, reports warn about older ones, unreadable runs are skipped with a warning."""
+from pathlib import Path
+
 import pytest
 
 from sphbench import runs, store
@@ -97,3 +99,21 @@ def test_an_unreadable_run_is_skipped_with_one_warning(capsys):
     assert runs.reported([case])[spec_hash(case)].attrs["spec_hash"] == spec_hash(case)
     err = capsys.readouterr().err
     assert err.count(str(bad)) == 1 and "cannot be read" in err
+
+
+def test_a_sweep_that_no_longer_resolves_leaves_its_figures_out(tmp_path, monkeypatch, capsys):
+    """A case of one's own under a built-in name, without the variant a built-in sweep of it
+    names (tbc without `appendix`): the report's sweep inputs are empty, with one warning
+    line per sweep, instead of the whole report failing on the sweep's first point."""
+    from sphbench.report import inputs
+
+    src = (Path(__file__).resolve().parents[1] / "catalogue" / "tbc.toml").read_text()
+    cut = src.index("[variants.appendix]")
+    (tmp_path / "tbc.toml").write_text(src[:cut])  # the case with no variants
+    monkeypatch.setenv("SPHBENCH_CATALOGUE", str(tmp_path))
+    monkeypatch.setattr(inputs, "_WARNED", set())
+    assert inputs.sweep_runs("tbc_gap") == []
+    assert inputs.sweep_runs("tbc_gap") == []
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("warning: report: sweep tbc_gap does not resolve")
+    assert "unknown variant 'appendix'" in err[0]

@@ -137,7 +137,10 @@ def report_case(name: str, out_dir: Path):
     """Run the report ``name`` into ``out_dir``: (pdf path, json path)."""
     regs = reports()
     if name not in regs:
-        raise ValueError(f"no report for case {name!r} (reports: {', '.join(regs)})")
+        raise ValueError(f"no report for case {name!r} (reports: {', '.join(regs)}); a case of your own is "
+                         f"reported by the report of its name: copy the case it follows into a folder of your "
+                         f"own (sphbench init FOLDER), edit it there under that name, and run and report it "
+                         f"with sphbench --catalogue FOLDER")
     entry = regs[name]
     validate_settings(entry)
     out_dir = Path(out_dir)

@@ -179,6 +179,44 @@ def _face_support2(i, cx, cy, x, body, nstart, nidx, supp2, tol, flat):
     return cnt
 
 
+@njit(cache=True, inline="always")
+def _best_face2(i, ox, oy, fx, fy, cmin, x, body, flag, own, nstart, nidx, supp2, tol, flat):
+    """(neighbours on its line, cx, cy) of the 2D face normal with the most neighbours on its
+    line (at least FACE_MIN2; -1 if none) among: the own normal (ox, oy) less its part along
+    f (the own normal itself when f = 0), the own normals of i's surface neighbours, and the
+    own normal; the first of equals wins, and a candidate within acos(cmin) of f is left out."""
+    best = -1
+    bx = 0.0
+    by = 0.0
+    for k in range(nstart[i] - 1, nstart[i + 1] + 1):
+        if k < nstart[i]:  # the own normal less its part along f
+            d = ox * fx + oy * fy
+            cx = ox - d * fx
+            cy = oy - d * fy
+            s = math.sqrt(cx * cx + cy * cy)
+            if s < 0.1:
+                continue
+            cx /= s
+            cy /= s
+        elif k == nstart[i + 1]:  # the own normal
+            cx = ox
+            cy = oy
+        else:
+            j = nidx[k]
+            if body[j] != body[i] or flag[j] == 0 or own[j, 0] == 0.0 and own[j, 1] == 0.0:
+                continue
+            cx = own[j, 0]
+            cy = own[j, 1]
+        if cx * fx + cy * fy > cmin:
+            continue
+        cnt = _face_support2(i, cx, cy, x, body, nstart, nidx, supp2, tol, flat)
+        if cnt >= FACE_MIN2 and cnt > best:
+            best = cnt
+            bx = cx
+            by = cy
+    return best, bx, by
+
+
 @njit(parallel=True, cache=True)
 def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, nn, dxs=0.0):
     """Kernel-weighted normals (4.1) of surface particles: own[i] is particle i's
@@ -266,57 +304,12 @@ def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, n
         # first face has the most, the second the most of those more than
         # CORNER_MIN_ANGLE from the first. With one face found the own normal stays.
         flat = FACE_FLAT * tol / OPEN_TOL
-        f0x = 0.0
-        f0y = 0.0
-        best = -1
-        for k in range(nstart[i] - 1, nstart[i + 1]):
-            if k < nstart[i]:  # the own normal first
-                cx = ox
-                cy = oy
-            else:
-                j = nidx[k]
-                if body[j] != body[i] or flag[j] == 0 or own[j, 0] == 0.0 and own[j, 1] == 0.0:
-                    continue
-                cx = own[j, 0]
-                cy = own[j, 1]
-            cnt = _face_support2(i, cx, cy, x, body, nstart, nidx, supp * supp, tol, flat)
-            if cnt >= FACE_MIN2 and cnt > best:
-                best = cnt
-                f0x = cx
-                f0y = cy
+        best, f0x, f0y = _best_face2(i, ox, oy, 0.0, 0.0, 2.0, x, body, flag, own, nstart, nidx, supp * supp, tol, flat)
         if best < 0:
             continue
-        cmin = math.cos(CORNER_MIN_ANGLE)
-        f1x = 0.0
-        f1y = 0.0
-        best1 = -1
-        for k in range(nstart[i] - 1, nstart[i + 1] + 1):
-            if k < nstart[i]:  # the own normal less its part along the first face
-                d = ox * f0x + oy * f0y
-                cx = ox - d * f0x
-                cy = oy - d * f0y
-                s = math.sqrt(cx * cx + cy * cy)
-                if s < 0.1:
-                    continue
-                cx /= s
-                cy /= s
-            elif k == nstart[i + 1]:  # the own normal
-                cx = ox
-                cy = oy
-            else:
-                j = nidx[k]
-                if body[j] != body[i] or flag[j] == 0 or own[j, 0] == 0.0 and own[j, 1] == 0.0:
-                    continue
-                cx = own[j, 0]
-                cy = own[j, 1]
-            if cx * f0x + cy * f0y > cmin:
-                continue
-            cnt = _face_support2(i, cx, cy, x, body, nstart, nidx, supp * supp, tol, flat)
-            if cnt >= FACE_MIN2 and cnt > best1:
-                best1 = cnt
-                f1x = cx
-                f1y = cy
-        if best1 >= 0:
+        best, f1x, f1y = _best_face2(i, ox, oy, f0x, f0y, math.cos(CORNER_MIN_ANGLE), x, body, flag, own, nstart, nidx,
+                                     supp * supp, tol, flat)
+        if best >= 0:
             nrm[i, 0, 0] = f0x
             nrm[i, 0, 1] = f0y
             nrm[i, 1, 0] = f1x

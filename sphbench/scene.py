@@ -101,7 +101,8 @@ def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
     body = np.concatenate(bid)
     group = np.concatenate(gid)
     check_overlap(case, x, group)
-    notes = split_warnings(case, x, v, group) + contact_warnings(case, x, body, group)
+    notes = (split_warnings(case, x, v, group) + contact_warnings(case, x, body, group)
+             + zoneless_warnings(case, x, body, group))
     for line in notes:
         _warn_once(case, line)
     n = len(x)
@@ -282,6 +283,61 @@ def contact_warnings(case: Case, x: np.ndarray, body: np.ndarray, group: np.ndar
             out.append(f"bodies.{bd.name}.array: {len(pairs)} pairs of particles of neighbouring members start within "
                        f"R_contact = {arr.R_contact:g} of each other (the closest {dmin:.4g} apart: the gap and "
                        f"one spacing): " + advice(arr.R_contact, dmin))
+    return out
+
+
+def zoneless_warnings(case: Case, x: np.ndarray, body: np.ndarray, group: np.ndarray) -> list[str]:
+    """Warning lines for bodies whose interaction zones a contact uses (its `zones`, "auto"
+    as physics/contact.py resolves it) with surface particles that can carry no zone: flagged surface (the 75% rule, physics/contact.py) but with no open side
+    to their normal sum (4.1), and no neighbour within 1.5 spacings that has one. On a body one
+    particle across (a strip of width 1, a column of 1 x 1) the sum cancels along the whole
+    body, so other bodies meet it only at its ends; the middle row of a body three particles
+    thick also has no normal, but its face rows beside it carry the zones."""
+    from .neighbours import build
+    from .physics import contact as C
+
+    names = [b.name for b in case.bodies]
+    inter = set()  # the bodies whose zones a contact uses (physics/contact.py, parameters)
+    for it in case.interactions:
+        if it.mode != "contact":
+            continue
+        a, b = names.index(it.bodies[0]), names.index(it.bodies[1])
+        zones = it.zones
+        if zones == "auto":
+            held = [case.bodies[a].motion != "free", case.bodies[b].motion != "free"]
+            zones = "first" if held == [True, False] else "second" if held == [False, True] else "both"
+        inter |= {"both": {a, b}, "first": {a}, "second": {b}}[zones]
+    inter |= {k for k, b in enumerate(case.bodies) if b.array is not None and b.array.mode == "contact"}
+    if not inter:
+        return []
+    d, h = case.dimension, case.h
+    sel = np.flatnonzero(np.isin(group, sorted(inter)))
+    xs, bs = np.ascontiguousarray(x[sel]), body[sel].astype(np.int64)
+    nb = int(body.max()) + 1
+    start, idx = build(xs, bs, np.eye(nb, dtype=bool), 2.0 * h)
+    n = len(sel)
+    flag = np.zeros(n, np.int64)
+    own = np.zeros((n, d))
+    if d == 2:
+        C.surface_flags(xs, bs, start, idx, 4.0 * h * h, float(C.full_count(2, case.kernel.h_over_dx)), flag)
+        C.surface_normals(xs, bs, flag, start, idx, h, C.EXCLUDE_SURFACE, own, np.zeros((n, C.NORMALS, 2)),
+                          np.zeros(n, np.int64), case.spacing)
+    else:
+        C.surface_flags3(xs, bs, start, idx, 4.0 * h * h, float(C.full_count(3, case.kernel.h_over_dx)), flag)
+        C.own_normals3(xs, bs, flag, start, idx, h, own)
+    has = np.any(own != 0.0, axis=1)
+    near = (1.5 * case.spacing) ** 2
+    out = []
+    for k in sorted(inter):
+        bad = 0
+        for i in np.flatnonzero((group[sel] == k) & (flag > 0) & ~has):
+            js = idx[start[i]:start[i + 1]]
+            js = js[(bs[js] == bs[i]) & (np.sum((xs[js] - xs[i]) ** 2, axis=1) < near)]
+            bad += not has[js].any()
+        if bad:
+            out.append(f"bodies.{names[k]}: {bad} of its surface particles carry no interaction zone (a body one "
+                       f"particle across: its normal sum (4.1) cancels), so other bodies meet it in contact only "
+                       f"at its ends; make it at least two particles across")
     return out
 
 

@@ -449,3 +449,18 @@ def test_strip_three_across_pressed_by_a_punch_stays_upright():
     assert np.ptp(x[top, 1]) < 0.05
     xs, ys = x[top][np.argsort(x0[top, 0])].T
     assert abs(xs[0] + xs[2] - 3.0) < 1e-9 and abs(xs[1] - 1.5) < 1e-9 and abs(ys[0] - ys[2]) < 1e-9  # symmetric
+
+
+def test_a_strip_one_particle_across_is_warned_that_it_carries_no_zones():
+    """2D: a strip one particle wide in contact carries zones only at its ends (its normal sum
+    cancels along it), which the build says in one line; a strip two wide, none; and a body
+    whose zones no contact uses (the punch, zones = "first") is not warned about."""
+    from sphbench.scene import build_scene, zoneless_warnings
+
+    for w, expect in ((1.0, 1), (2.0, 0)):
+        strip = {"name": "strip", "geometry": {"shape": {"kind": "rectangle", "origin": [0, 0], "size": [w, 12]}}}
+        punch = {"name": "punch", "geometry": {"shape": {"kind": "rectangle", "origin": [-2, 13], "size": [1, 2]}}}
+        case = _two_body([strip, punch], [{"bodies": ["strip", "punch"], "mode": "contact", "zones": "first"}])
+        sc = build_scene(case)
+        lines = zoneless_warnings(case, sc.x, sc.body, sc.group)
+        assert len(lines) == expect and all(ln.startswith("bodies.strip: ") for ln in lines)

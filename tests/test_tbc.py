@@ -127,3 +127,19 @@ def test_contact_that_starts_inside_the_zones_is_warned():
     assert lines[0].startswith("contact 'columns'-'indenter': ") and "at most 0.4102" in lines[0]
     assert lines[1].startswith("bodies.columns.array: ") and "the closest 0.52 apart" in lines[1]
     assert "2 spacings of 0.5" in lines[1]
+
+
+def test_a_body_one_particle_across_is_warned_that_it_carries_no_zones():
+    """Columns of 1 x 1 particles: the normal sum (4.1) of every particle but the ends cancels,
+    so no particle of their sides carries a zone and neighbouring columns would pass through
+    each other: one warning line (54 of the coarse 3 x 3 array's 90 particles: 6 of each
+    column's 10). The 2 x 2 columns of A.15 get none."""
+    from sphbench.scene import build_scene, zoneless_warnings
+
+    for size, expect in (([2.0, 2.0, 10.0], []), ([1.0, 1.0, 10.0], ["bodies.columns: 54 of its surface"])):
+        over = tbc_coarse()
+        over["bodies"]["columns"]["geometry"]["shape"]["size"] = size
+        case = catalogue.resolve("tbc", "appendix", over)
+        sc = build_scene(case)
+        lines = zoneless_warnings(case, sc.x, sc.body, sc.group)
+        assert [ln[:len(e)] for ln, e in zip(lines, expect)] == expect and len(lines) == len(expect)

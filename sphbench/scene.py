@@ -299,14 +299,8 @@ def zoneless_warnings(case: Case, x: np.ndarray, body: np.ndarray, group: np.nda
     names = [b.name for b in case.bodies]
     inter = set()  # the bodies whose zones a contact uses (physics/contact.py, parameters)
     for it in case.interactions:
-        if it.mode != "contact":
-            continue
-        a, b = names.index(it.bodies[0]), names.index(it.bodies[1])
-        zones = it.zones
-        if zones == "auto":
-            held = [case.bodies[a].motion != "free", case.bodies[b].motion != "free"]
-            zones = "first" if held == [True, False] else "second" if held == [False, True] else "both"
-        inter |= {"both": {a, b}, "first": {a}, "second": {b}}[zones]
+        if it.mode == "contact":
+            inter |= set(C.zone_owners(case, it))
     inter |= {k for k, b in enumerate(case.bodies) if b.array is not None and b.array.mode == "contact"}
     if not inter:
         return []

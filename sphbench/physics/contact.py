@@ -1173,6 +1173,19 @@ def _reach(case, R):
     return math.hypot(R, dx) if case.dimension == 2 else math.sqrt(R * R + 2.0 * dx * dx)
 
 
+def zone_owners(case, it) -> tuple:
+    """The declared bodies (indices) whose surface particles carry zones in interaction it:
+    its ``zones``, with "auto" the held body's alone when one body is fixed or prescribed
+    and the other free (its normals stay true), else both."""
+    names = [b.name for b in case.bodies]
+    a, b = names.index(it.bodies[0]), names.index(it.bodies[1])
+    zones = it.zones
+    if zones == "auto":
+        held = [case.bodies[a].motion != "free", case.bodies[b].motion != "free"]
+        zones = "first" if held == [True, False] else "second" if held == [False, True] else "both"
+    return {"both": (a, b), "first": (a,), "second": (b,)}[zones]
+
+
 def parameters(case):
     """(contact mask, per body-pair parameter table, list cutoff without skin), by
     declared body: a body array's contact among its members is its diagonal entry."""
@@ -1189,12 +1202,7 @@ def parameters(case):
         for p, q in ((a, b), (b, a)):
             cmask[p, q] = True
             par[p, q] = row
-            zones = it.zones
-            if zones == "auto":  # a held body's zones only (its normals stay true)
-                held = [case.bodies[a].motion != "free", case.bodies[b].motion != "free"]
-                zones = "first" if held == [True, False] else "second" if held == [False, True] else "both"
-            owner = {"both": (a, b), "first": (a,), "second": (b,)}[zones]
-            par[p, q, P_ZONES] = 1.0 if p in owner else 0.0
+            par[p, q, P_ZONES] = 1.0 if p in zone_owners(case, it) else 0.0
         reach = max(reach, _reach(case, it.R_contact))
     for a, body in enumerate(case.bodies):
         arr = body.array

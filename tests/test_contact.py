@@ -19,9 +19,7 @@ pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 def _lattice_square(n):
-    g = np.arange(n) + 0.5
-    X, Y = np.meshgrid(g, g)
-    return np.stack([X.ravel(), Y.ravel()], 1)
+    return _strip(n, n)
 
 
 def _disc(R, closed=False):

@@ -198,7 +198,9 @@ def _best_face2(i, ox, oy, fx, fy, cmin, x, body, flag, own, nstart, nidx, supp2
                 continue
             cx /= s
             cy /= s
-        elif k == nstart[i + 1]:  # the own normal
+        elif k == nstart[i + 1]:  # the own normal (already the first candidate when f = 0)
+            if fx == 0.0 and fy == 0.0:
+                continue
             cx = ox
             cy = oy
         else:

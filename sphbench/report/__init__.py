@@ -3,7 +3,10 @@
 A report turns the stored runs of a case (as the catalogue specifies it now: see
 sphbench/runs.py for which stored runs count) into ``reports/<name>.pdf`` and
 ``reports/<name>.json``. ``sphbench report NAME`` runs one; ``sphbench report`` with no
-argument runs every registered report that has runs to read (:func:`with_data`).
+argument runs every registered report that has runs to read (:func:`with_data`). A case
+that no report reads (one of a catalogue folder of one's own, or a case file) gets the
+overview of its runs instead (report/overview.py: energy, momentum, the conditions'
+forces, the particles).
 
 How to add a report
 -------------------
@@ -41,6 +44,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -48,7 +52,7 @@ from typing import Callable
 from pydantic import BaseModel, ValidationError
 
 # modules of this package that are helpers, not reports
-_HELPERS = {"common", "inputs"}
+_HELPERS = {"common", "inputs", "overview"}
 
 
 @dataclass(frozen=True)
@@ -121,28 +125,56 @@ def validate_settings(entry: Entry) -> None:
 
 
 def with_data() -> list[str]:
-    """The registered reports with a stored run of a case they read, or a sweep summary."""
+    """The registered reports with a stored run of a case they read, or a sweep summary;
+    then the catalogues' cases that no report reads and that have a stored run (each gets
+    its overview, report/overview.py)."""
     from .. import store
+    from ..catalogue import case_paths
     from ..runs import has_runs
 
     out = []
-    for name, e in reports().items():
+    regs = reports()
+    for name, e in regs.items():
         sweeps = [store.results_root() / "sweeps" / s / "summary.nc" for s in e.sweeps]
         if has_runs(e.cases) or any(p.exists() for p in sweeps):
             out.append(name)
+    read = {c for e in regs.values() for c in e.cases}
+    out += [c for c in case_paths() if c not in read and c not in regs and has_runs([c])]
     return out
 
 
 def report_case(name: str, out_dir: Path):
-    """Run the report ``name`` into ``out_dir``: (pdf path, json path)."""
+    """Run the report ``name`` into ``out_dir``: (pdf path, json path). A case (a name in
+    the catalogues, or a case file) that no report reads gets the overview
+    (report/overview.py) of its stored runs."""
     regs = reports()
     if name not in regs:
-        raise ValueError(f"no report for case {name!r} (reports: {', '.join(regs)}); a case of your own is "
-                         f"reported by the report of its name: copy the case it follows into a folder of your "
-                         f"own (sphbench init FOLDER), edit it there under that name, and run and report it "
-                         f"with sphbench --catalogue FOLDER")
+        return _overview(name, regs, Path(out_dir))
     entry = regs[name]
     validate_settings(entry)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     return entry.run(name, out_dir)
+
+
+def _overview(name: str, regs: dict, out_dir: Path):
+    """The overview report of a case with no report of its own: energy, momentum, the
+    conditions' forces and the particles of each of its stored runs."""
+    from ..catalogue import SpecError, find_case, load_all
+    from ..runs import catalogue_runs
+    from . import overview
+
+    try:
+        find_case(name)
+    except SpecError:
+        raise ValueError(f"no report or case {name!r} (reports: {', '.join(regs)}; a case of your own: its "
+                         f"name with sphbench --catalogue FOLDER, or its file, sphbench report FILE.toml)") from None
+    case_name = load_all(name)[0].name
+    runs = catalogue_runs(name)
+    if not runs:
+        raise FileNotFoundError(f"no stored run of {case_name!r} to report: run it first (sphbench run "
+                                f"{'--spec ' + name if name.endswith('.toml') else name})")
+    print(f"{case_name}: no report of its own; writing its overview (energy, momentum, the conditions' "
+          f"forces, the particles)", file=sys.stderr)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return overview.report(case_name, out_dir, runs)

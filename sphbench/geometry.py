@@ -12,17 +12,24 @@ from __future__ import annotations
 
 import numpy as np
 
+# Membership is decided to within _TOL spacings (a point on a shape's boundary is inside,
+# whatever the round-off of its coordinates), in length units _TOL * spacing: relative,
+# so that a case in SI units with a spacing of 1e-6 m builds the particles of the same case
+# at spacing 1 (an absolute 1e-9 took a disc of 10 spacings' radius at spacing 1e-6 to its
+# whole bounding box, 400 particles for 316). Squared distances are compared to within
+# _TOL * spacing^2. At spacing 1 every test is the one it was.
 _TOL = 1e-9
 
 
 def lattice(lo, hi, spacing, offset):
     """All lattice points offset + k*spacing with lo <= p <= hi per axis."""
+    tol = _TOL * spacing
     axes = []
     for a, b, o in zip(lo, hi, offset):
         k0 = int(np.floor((a - o) / spacing)) - 1
         k1 = int(np.ceil((b - o) / spacing)) + 1
         g = o + spacing * np.arange(k0, k1 + 1)
-        axes.append(g[(g >= a - _TOL) & (g <= b + _TOL)])
+        axes.append(g[(g >= a - tol) & (g <= b + tol)])
     mesh = np.meshgrid(*axes, indexing="ij")
     # row-major in (y, x) order for 2D so that particles run along x first: keeps
     # neighbours close in memory (rows of a plate are contiguous)
@@ -31,20 +38,23 @@ def lattice(lo, hi, spacing, offset):
     return pts[order]
 
 
-def inside_rectangle(p, origin, size):
+def inside_rectangle(p, origin, size, scale=1.0):
     o = np.asarray(origin, float)
     s = np.asarray(size, float)
-    return np.all((p > o - _TOL) & (p < o + s + _TOL), axis=1)
+    tol = _TOL * scale
+    return np.all((p > o - tol) & (p < o + s + tol), axis=1)
 
 
-def inside_disc(p, centre, radius, closed=True):
+def inside_disc(p, centre, radius, closed=True, scale=1.0):
     r2 = np.sum((p - np.asarray(centre, float)) ** 2, axis=1)
-    return r2 <= radius**2 + _TOL if closed else r2 < radius**2 - _TOL
+    tol2 = _TOL * scale * scale
+    return r2 <= radius**2 + tol2 if closed else r2 < radius**2 - tol2
 
 
-def inside_ring(p, centre, outer, inner):
+def inside_ring(p, centre, outer, inner, scale=1.0):
     r2 = np.sum((p - np.asarray(centre, float)) ** 2, axis=1)
-    return (r2 < outer**2 - _TOL) & (r2 >= inner**2 - _TOL)
+    tol2 = _TOL * scale * scale
+    return (r2 < outer**2 - tol2) & (r2 >= inner**2 - tol2)
 
 
 def inside_polygon(p, vertices):
@@ -89,7 +99,8 @@ def select(spacing: float, sel, pts: np.ndarray) -> np.ndarray:
     if sel.kind == "box":
         lo = np.asarray(sel.lo[:d], float)
         hi = np.asarray(sel.hi[:d], float)
-        return np.all((pts >= lo - 1e-9) & (pts <= hi + 1e-9), axis=1)
+        tol = _TOL * spacing
+        return np.all((pts >= lo - tol) & (pts <= hi + tol), axis=1)
     axis, upper = {"left": (0, False), "right": (0, True), "bottom": (1, False), "top": (1, True),
                    "back": (2, False), "front": (2, True)}[sel.side]
     if axis >= d:
@@ -100,24 +111,25 @@ def select(spacing: float, sel, pts: np.ndarray) -> np.ndarray:
     return dist < (sel.count - 0.5) * spacing
 
 
-def inside(shape, p):
+def inside(shape, p, scale=1.0):
+    """Which points p lie in the shape, to within _TOL * scale (scale: the case's spacing)."""
     k = shape.kind
     if k in ("rectangle", "box"):
-        return inside_rectangle(p, shape.origin, shape.size)
+        return inside_rectangle(p, shape.origin, shape.size, scale)
     if k in ("disc", "sphere"):
-        return inside_disc(p, shape.centre, shape.radius, shape.closed)
+        return inside_disc(p, shape.centre, shape.radius, shape.closed, scale)
     if k == "ring":
-        return inside_ring(p, shape.centre, shape.outer, shape.inner)
+        return inside_ring(p, shape.centre, shape.outer, shape.inner, scale)
     if k == "polygon":
         return inside_polygon(p, shape.vertices)
     if k == "profile":
-        return inside_profile(p, shape)
+        return inside_profile(p, shape, scale)
     if k == "shell":
         raise ValueError("a shell is a surface, not a region: it cannot be a cut-out")
     raise ValueError(f"unknown shape kind {k!r}")
 
 
-def inside_profile(p, shape):
+def inside_profile(p, shape, scale=1.0):
     """A bar of length L and width W whose width is reduced symmetrically by a
     cubic-spline bump ``depth * f(|x - xc| / hp) / f(0)`` (a waist)."""
     from .kernels import cubic_f
@@ -127,7 +139,8 @@ def inside_profile(p, shape):
     xc = 0.5 * shape.length
     q = np.abs(x - xc) / shape.waist_h
     cut = shape.depth * np.array([cubic_f(float(qq)) for qq in q]) / cubic_f(0.0)
-    return (x > -_TOL) & (x < shape.length + _TOL) & (y > cut - _TOL) & (y < shape.width - cut + _TOL)
+    tol = _TOL * scale
+    return (x > -tol) & (x < shape.length + tol) & (y > cut - tol) & (y < shape.width - cut + tol)
 
 
 def shell_points(shape, spacing: float, offset) -> np.ndarray:
@@ -147,15 +160,16 @@ def shell_points(shape, spacing: float, offset) -> np.ndarray:
         others = [b for b in range(d) if b != a]
         grid = lattice(c[others] - R, c[others] + R, spacing, np.asarray(offset, float)[others])
         rho2 = np.sum((grid - c[others]) ** 2, axis=1)
-        grid, rho2 = grid[rho2 <= R * R + _TOL], rho2[rho2 <= R * R + _TOL]
+        on = rho2 <= R * R + _TOL * spacing * spacing
+        grid, rho2 = grid[on], rho2[on]
         h = np.sqrt(np.maximum(R * R - rho2, 0.0))
         for sign in (-1.0, 1.0):
             p = np.empty((len(grid), d))
             p[:, others] = grid
             p[:, a] = c[a] + sign * h
             n = np.abs(p - c)
-            keep = np.argmax(n + 1e-12 * (d - np.arange(d)), axis=1) == a
-            out.append(p[keep & ((sign < 0) | (h > _TOL))])
+            keep = np.argmax(n + 1e-12 * spacing * (d - np.arange(d)), axis=1) == a
+            out.append(p[keep & ((sign < 0) | (h > _TOL * spacing))])
     return np.concatenate(out)
 
 
@@ -170,9 +184,9 @@ def body_points(geometry, spacing: float, dim: int) -> np.ndarray:
         keep = np.ones(len(pts), dtype=bool)
     else:
         pts = lattice(lo, hi, spacing, off)
-        keep = inside(geometry.shape, pts)
+        keep = inside(geometry.shape, pts, spacing)
     for cut in geometry.subtract:
-        keep &= ~inside(cut, pts)
+        keep &= ~inside(cut, pts, spacing)
     pts = pts[keep]
     if getattr(geometry, "bow", None) is not None:
         pts = pts + bow_displacement(geometry.bow, pts)

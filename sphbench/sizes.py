@@ -80,16 +80,17 @@ def _bytes(b: float) -> str:
     return f"{b:.0f} B"
 
 
-def _fill_fraction(shape, subtract, lo, hi, d: int) -> float:
-    """Fraction of the box [lo, hi] inside the shape minus the cut-outs, on a coarse sample."""
+def _fill_fraction(shape, subtract, lo, hi, d: int, spacing: float) -> float:
+    """Fraction of the box [lo, hi] inside the shape minus the cut-outs, on a coarse sample
+    (membership to within geometry._TOL spacings)."""
     from . import geometry
 
     n = SAMPLES[d]
     axes = [lo[a] + (np.arange(n) + 0.5) * (hi[a] - lo[a]) / n for a in range(d)]
     pts = np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1)
-    keep = geometry.inside(shape, pts)
+    keep = geometry.inside(shape, pts, spacing)
     for cut in subtract:
-        keep &= ~geometry.inside(cut, pts)
+        keep &= ~geometry.inside(cut, pts, spacing)
     # a thin shape can fall between the samples: count it as one sample row at least
     return max(float(keep.mean()), 1.0 / n)
 
@@ -115,7 +116,7 @@ def estimate(case: Case) -> Estimate:
         if g.shape.kind == "shell":  # a surface: its points themselves (as many as its area in cells)
             n = float(len(geometry.body_points(g, dx, d))) * members
         else:
-            frac = _fill_fraction(g.shape, g.subtract, lo, hi, d) if box < 1e15 else 1.0
+            frac = _fill_fraction(g.shape, g.subtract, lo, hi, d, dx) if box < 1e15 else 1.0
             n = cells * frac * members
         per_body[b.name] = n
         particles += n

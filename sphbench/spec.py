@@ -214,7 +214,8 @@ class VelocityProfile(Strict):
 class Geometry(Strict):
     shape: Shape
     subtract: list[Shape] = []
-    lattice_offset: Optional[Vector] = None
+    lattice_offset: Optional[Vector] = Field(None, description="the lattice's offset from the origin, in length "
+                                             "units (default half a spacing on each axis: cell centres)")
     jitter: float = Field(0.0, ge=0.0, lt=0.5, description="random displacement, in spacings")
     jitter_seed: int = 0
     bow: Optional[Bow] = Field(None, description="shaped initial perturbation, in length units")

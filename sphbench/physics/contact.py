@@ -120,6 +120,13 @@ EXCLUDE_SURFACE = False
 # slots of the per body-pair parameter table c_par[body_a, body_b, :]
 P_R, P_K, P_MU, P_STICK, P_HAT, P_DX, P_DAMP, P_ZONES = range(8)
 NPAR = 8  # P_ZONES in par[a, b]: 1 when body a's zones act on body b
+# Counts of neighbours within the support 2h (surface flags, a face's support, the
+# candidates of a corner's normals) leave out those at 2h to within COUNT_TOL of it, as
+# full_count does: at h = 1.5 dx lattice neighbours lie at exactly 2h (3 spacings), and
+# whether the round-off of x_i - x_j put them inside depended on the spacing (at spacing
+# 0.3 a 2 x 2 column's bottom corners had two normals instead of three;
+# tests/test_similarity.py). W and its gradient vanish there, so no sum changes.
+COUNT_TOL = 1e-9
 
 
 def full_count(dim: int, h_over_dx: float) -> int:
@@ -139,6 +146,7 @@ def surface_flags(x, body, nstart, nidx, supp2, full, flag):
     n = x.shape[0]
     surf = SURFACE_FRACTION * full
     corner = CORNER_FRACTION * full
+    supp2c = supp2 * (1.0 - COUNT_TOL)
     for i in prange(n):
         c = 0
         for k in range(nstart[i], nstart[i + 1]):
@@ -147,7 +155,7 @@ def surface_flags(x, body, nstart, nidx, supp2, full, flag):
                 continue
             dx = x[i, 0] - x[j, 0]
             dy = x[i, 1] - x[j, 1]
-            if dx * dx + dy * dy < supp2:
+            if dx * dx + dy * dy < supp2c:
                 c += 1
         if c <= corner:
             flag[i] = 2
@@ -163,13 +171,14 @@ def _face_support2(i, cx, cy, x, body, nstart, nidx, supp2, tol, flat):
     (|r.c| < flat); -1 when one lies further than tol outside along c (c is not the
     normal of an open face). The 2D form of _face_support."""
     cnt = 0
+    supp2c = supp2 * (1.0 - COUNT_TOL)
     for k in range(nstart[i], nstart[i + 1]):
         j = nidx[k]
         if body[j] != body[i]:
             continue
         dx = x[j, 0] - x[i, 0]
         dy = x[j, 1] - x[i, 1]
-        if dx * dx + dy * dy >= supp2:
+        if dx * dx + dy * dy >= supp2c:
             continue
         rc = dx * cx + dy * cy
         if rc > tol:
@@ -206,6 +215,10 @@ def _best_face2(i, ox, oy, fx, fy, cmin, x, body, flag, own, nstart, nidx, supp2
         else:
             j = nidx[k]
             if body[j] != body[i] or flag[j] == 0 or own[j, 0] == 0.0 and own[j, 1] == 0.0:
+                continue
+            rx = x[j, 0] - x[i, 0]
+            ry = x[j, 1] - x[i, 1]
+            if rx * rx + ry * ry >= supp2 * (1.0 - COUNT_TOL):  # a list entry in the skin: not a neighbour
                 continue
             cx = own[j, 0]
             cy = own[j, 1]
@@ -278,7 +291,7 @@ def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, n
                 continue
             dx = x[i, 0] - x[j, 0]
             dy = x[i, 1] - x[j, 1]
-            if dx * dx + dy * dy >= supp * supp:
+            if dx * dx + dy * dy >= supp * supp * (1.0 - COUNT_TOL):
                 continue
             ang = math.atan2(ox * own[j, 1] - oy * own[j, 0], ox * own[j, 0] + oy * own[j, 1])
             if jlo < 0 or ang < lo:
@@ -490,6 +503,7 @@ def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
     corner = CORNER_FRACTION * full
     surf_keep = SURFACE_KEEP * full
     corner_keep = CORNER_KEEP * full
+    supp2c = supp2 * (1.0 - COUNT_TOL)
     for i in prange(n):
         old = flag[i]
         c = 0
@@ -500,7 +514,7 @@ def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
             dx = x[i, 0] - x[j, 0]
             dy = x[i, 1] - x[j, 1]
             dz = x[i, 2] - x[j, 2]
-            if dx * dx + dy * dy + dz * dz < supp2:
+            if dx * dx + dy * dy + dz * dz < supp2c:
                 c += 1
         if c <= corner or old == 2 and c <= corner_keep:
             flag[i] = 2
@@ -556,7 +570,7 @@ def _candidate(i, q, x, body, own, nstart, nidx, supp2, c):
     dx = x[i, 0] - x[j, 0]
     dy = x[i, 1] - x[j, 1]
     dz = x[i, 2] - x[j, 2]
-    if dx * dx + dy * dy + dz * dz >= supp2:
+    if dx * dx + dy * dy + dz * dz >= supp2 * (1.0 - COUNT_TOL):
         return False
     if (q - 1) % 2 == 1:
         ox += own[i, 0]
@@ -594,6 +608,7 @@ def _face_support(i, c, x, body, nstart, nidx, supp2, tol, flat):
     (|r.c| < flat); -1 when one lies further than tol outside along c (c is not the
     normal of an open face)."""
     cnt = 0
+    supp2c = supp2 * (1.0 - COUNT_TOL)
     for k in range(nstart[i], nstart[i + 1]):
         j = nidx[k]
         if body[j] != body[i]:
@@ -601,7 +616,7 @@ def _face_support(i, c, x, body, nstart, nidx, supp2, tol, flat):
         dx = x[j, 0] - x[i, 0]
         dy = x[j, 1] - x[i, 1]
         dz = x[j, 2] - x[i, 2]
-        if dx * dx + dy * dy + dz * dz >= supp2:
+        if dx * dx + dy * dy + dz * dz >= supp2c:
             continue
         rc = dx * c[0] + dy * c[1] + dz * c[2]
         if rc > tol:
@@ -642,11 +657,11 @@ def corner_normals3(x, body, flag, nstart, nidx, h, dxs, own, own0, ref, nrm, nn
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
             r2 = dx * dx + dy * dy + dz * dz
-            if r2 >= supp2:
+            if r2 >= supp2 * (1.0 - COUNT_TOL):
                 continue
             d = dx * own[i, 0] + dy * own[i, 1] + dz * own[i, 2]
             perp = r2 - d * d
-            if perp > bperp + 1e-12:
+            if perp > bperp + 1e-12 * dxs * dxs:
                 bperp = perp
                 ref[i] = j
                 own0[i, 3] = dx
@@ -698,7 +713,7 @@ def _frame(n0, n1, n2, r0, r1, r2):
     uy = r1 - d * n1
     uz = r2 - d * n2
     s = math.sqrt(ux * ux + uy * uy + uz * uz)
-    if s < 1e-6:
+    if s < 1e-6 * math.sqrt(r0 * r0 + r1 * r1 + r2 * r2):  # relative: r is a length
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     ux /= s
     uy /= s

@@ -117,8 +117,9 @@ def clamp_shift(scene) -> tuple[np.ndarray, np.ndarray]:
         faces = []  # (axis, plane)
         for a in range(d):
             cmin, cmax = scene.x[pick, a].min(), scene.x[pick, a].max()
-            above = scene.x[rest, a][scene.x[rest, a] > cmax + 1e-9]
-            below = scene.x[rest, a][scene.x[rest, a] < cmin - 1e-9]
+            tol = 1e-9 * case.spacing
+            above = scene.x[rest, a][scene.x[rest, a] > cmax + tol]
+            below = scene.x[rest, a][scene.x[rest, a] < cmin - tol]
             if len(above):
                 faces.append((a, 0.5 * (cmax + above.min())))
             if len(below):

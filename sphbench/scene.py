@@ -102,7 +102,7 @@ def build_scene(case: Case, extra_terms: list | None = None) -> Scene:
     group = np.concatenate(gid)
     check_overlap(case, x, group)
     notes = (split_warnings(case, x, v, group) + contact_warnings(case, x, body, group)
-             + zoneless_warnings(case, x, body, group))
+             + zoneless_warnings(case, x, body, group) + support_warnings(case))
     for line in notes:
         _warn_once(case, line)
     n = len(x)
@@ -333,6 +333,30 @@ def zoneless_warnings(case: Case, x: np.ndarray, body: np.ndarray, group: np.nda
                        f"particle across: its normal sum (4.1) cancels), so other bodies meet it in contact only "
                        f"at its ends; make it at least two particles across")
     return out
+
+
+# the largest h / dx at which the contact's surface rules (physics/contact.py: the 75% / 50%
+# counts, the normals of faces, edges and corners) were measured to give each lattice particle
+# of a box the normals of the faces it lies on, and none inside (boxes 8 x 8, 2-4 x 10 in 2D;
+# 6^3, 2 x 2 x 8, 3 x 3 x 8 in 3D; docs/CONTACT3D.md, "Surfaces")
+CONTACT_MAX_H_OVER_DX = {2: 1.7, 3: 1.5}
+
+
+def support_warnings(case: Case) -> list[str]:
+    """A warning line for a case with contact whose kernel reaches further than the surface
+    rules were measured for (CONTACT_MAX_H_OVER_DX): with a wider support the layer under a
+    face near an edge counts below 75% and its normal sum is open, so it carries a zone one
+    spacing inside its body, and a 2 x 2 column's edges lose a normal (3D, h = 2 dx: 32 of
+    the 64 inner particles of a 6^3 cube, 12 of 32 of the column)."""
+    uses = any(it.mode == "contact" for it in case.interactions) or any(
+        b.array is not None and b.array.mode == "contact" for b in case.bodies)
+    top = CONTACT_MAX_H_OVER_DX[case.dimension]
+    if not uses or case.kernel.h_over_dx <= top:
+        return []
+    return [f"kernel.h_over_dx: {case.kernel.h_over_dx:g} is above {top:g}, the largest at which the contact's "
+            f"surface rules were measured to give the faces, edges and corners of a {case.dimension}D box their "
+            f"normals and its inner particles none: with a wider support particles one spacing inside carry zones "
+            f"(docs/CONTACT3D.md, \"Surfaces\")"]
 
 
 def _warn_once(case: Case, line: str) -> None:

@@ -481,3 +481,23 @@ def test_own_normals_of_pass_1_equal_the_contact_terms_loop():
     np.testing.assert_allclose(fused, loop, rtol=0, atol=1e-14)
     total = catalogue.resolve("tbc", "total_quadratic", tbc_coarse(0.3))
     assert not next(t for t in Simulation(total).scene.stack.terms if isinstance(t, C.Contact)).own_in_pass1
+
+
+@pytest.mark.parametrize("dim,hod,warned", [(3, 1.5, False), (3, 2.0, True), (2, 1.7, False), (2, 2.0, True)])
+def test_a_contact_with_a_support_wider_than_measured_is_warned_about(dim, hod, warned):
+    """The surface rules were measured for h / dx up to 1.5 (3D) and 1.7 (2D): a wider
+    support is one warning line naming kernel.h_over_dx; a case without contact is not."""
+    from sphbench.catalogue import validate
+    from sphbench.scene import support_warnings
+
+    shape = ({"kind": "box", "origin": [0.0] * 3, "size": [4.0] * 3} if dim == 3
+             else {"kind": "rectangle", "origin": [0.0] * 2, "size": [4.0] * 2})
+    far = dict(shape, origin=[0.0] * (dim - 1) + [10.0])
+    spec = {"name": "w", "dimension": dim, "spacing": 1.0, "kernel": {"kind": "cubic_spline", "h_over_dx": hod},
+            "bodies": [{"name": "a", "geometry": {"shape": shape}}, {"name": "b", "geometry": {"shape": far}}],
+            "interactions": [{"bodies": ["a", "b"], "mode": "contact", "R_contact": 1.0}],
+            "time": {"steps": 1}}
+    lines = support_warnings(validate(spec, "test"))
+    assert (len(lines) == 1 and lines[0].startswith(f"kernel.h_over_dx: {hod:g} is above")) == warned
+    assert warned or lines == []
+    assert support_warnings(validate({**spec, "interactions": []}, "test")) == []

@@ -48,8 +48,9 @@ class Estimate:
     frames: int  # frames kept in memory (output.frames and the initial one)
 
     def line(self) -> str:
+        mem = f"{_bytes(self.memory_bytes)} of memory" if math.isfinite(self.memory_bytes) else "unbounded memory"
         return (f"about {_count(self.particles)} particles, {_count(self.steps)} steps, "
-                f"{_bytes(self.memory_bytes)} of memory (available here: {_bytes(available_memory())})")
+                f"{mem} (available here: {_bytes(available_memory())})")
 
 
 def available_memory() -> float:
@@ -128,7 +129,7 @@ def estimate(case: Case) -> Estimate:
         steps = float(case.time.steps)
     else:
         dt = case.time.dt or case.time.cfl * case.h / (case.max_sound_speed() + case.max_initial_speed())
-        steps = case.time.t_end / dt
+        steps = case.time.t_end / dt if dt > 0.0 else math.inf  # a speed beyond 1e308 h leaves dt 0
     per_frame = 8.0 * (2 * d + d * d + 2 + 3)  # position, velocity, stress, density, stress_zz, terms' fields
     frames = 2.0 * (case.output.frames + 1) * particles * per_frame
     columns = 30 + 2 * d * (len(case.conditions) + len(case.bodies))

@@ -720,7 +720,7 @@ class Case(Strict):
             v = b.velocity or [0.0] * self.dimension
             # a cantilever mode's largest value is its free end's: |amplitude|
             vp = abs(b.velocity_profile.amplitude) if b.velocity_profile is not None else 0.0
-            vmax = max(vmax, math.sqrt(sum(c * c for c in v)) + vp)
+            vmax = max(vmax, math.hypot(*v) + vp)  # hypot: a speed of 1e154 does not square to inf
         return vmax
 
     def stable_dt(self) -> float:

@@ -238,3 +238,19 @@ def test_a_control_character_in_a_key_stays_on_its_error_line(tmp_path):
     assert r.exit_code == 2
     err = r.stderr.strip().split("\n")
     assert len(err) == 1 and err[0].startswith(f"error: {path}: variants.\\x1e: "), r.stderr
+
+
+@pytest.mark.parametrize("speed", ["1.3407807929942597e+154", "1.7e308"])
+def test_a_speed_whose_square_overflows_is_an_estimate_not_a_traceback(tmp_path, speed):
+    # found by the fuzz test above (a variant's velocity 1.34e154): its square overflowed,
+    # the estimate's dt was 0 and `sphbench show` died of a ZeroDivisionError
+    path = tmp_path / SOURCE
+    path.write_text(to_toml({"name": "fast", "dimension": 2, "spacing": 1.0, "time": {"t_end": 10.0},
+                             "bodies": [{"name": "b", "velocity": [float(speed), float(speed)],
+                                         "geometry": {"shape": {"kind": "rectangle", "origin": [0.0, 0.0],
+                                                                "size": [4.0, 4.0]}}}]}))
+    r = CliRunner().invoke(app, ["show", str(path)])
+    assert r.exit_code == 0, r.output
+    assert r.stdout.splitlines()[1].startswith("# estimate: about 16 particles, ")
+    r = CliRunner().invoke(app, ["run", "--spec", str(path)])
+    assert r.exit_code == 2 and "time.t_end: about " in r.stderr and "steps, above the limit" in r.stderr

@@ -19,9 +19,9 @@ Measures (reports/<name>.json, one entry per variant under ``variants``):
     energy_start, energy_end        KE + SE at the first and last diagnostic row
     energy_change                   (energy_end - energy_start) / the largest KE + SE
     kinetic_energy_max, strain_energy_max
-    momentum_drift                  max over rows |p(t) - p(0)| / sum m |v| at t = 0
-                                    (the momentum's scale); null where a condition or a
-                                    body force acts, so that momentum is not conserved
+    momentum_drift                  max over the diagnostic rows of |p - p(first row)|, over
+                                    sum m |v| at t = 0 (the momentum's scale); null where a
+                                    condition or a body force acts (momentum is not conserved)
     max_speed_max, max_speed_end
     conditions                      condition -> {force_peak (the row of largest |F|),
                                     force_end, displacement_end (mean of its particles,

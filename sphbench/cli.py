@@ -329,12 +329,13 @@ def sweep(name: str = typer.Argument(..., help="sweep name (catalogue/sweeps/NAM
 
 
 @app.command()
-def report(cases: Optional[List[str]] = typer.Argument(None, help="reports to write (default: every report "
-                                                       "with runs to read)"),
+def report(cases: Optional[List[str]] = typer.Argument(None, help="reports to write, or cases (a case file "
+                                                       "FILE.toml too; default: every report with runs to read)"),
            out: Path = typer.Option(Path("reports"), "--out", help="folder for the PDFs and JSON")):
     """Write reports/<name>.pdf and reports/<name>.json from the runs of the catalogue's
     specs (and of the case's sweeps); a run made with --set stands in, with a warning, only
-    for a variant that has no run of its own."""
+    for a variant that has no run of its own. A case that no report reads (one of your own,
+    a case file) gets its overview: energy, momentum, the conditions' forces, the particles."""
     from .report import report_case, with_data
 
     names = cases or with_data()

@@ -32,6 +32,8 @@ Measures (reports/<name>.json, one entry per variant under ``variants``):
 """
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
 from ..runs import case_of
@@ -206,7 +208,7 @@ def _views_page(ds, label: str, measures: dict, cidx):
     if conds:  # the frame nearest the largest force of any condition
         top = max(conds.values(), key=lambda c: float(np.linalg.norm(c["force_peak"])))
         k = int(np.argmin(np.abs(ds.time.values - top["time_of_peak"])))
-        if k != nf - 1:
+        if 0 < k < nf - 1:  # frame 0 is the unstressed start
             frames.insert(0, k)
     rows = [(k, "von Mises stress", _von_mises(_stress3(ds, k))) for k in frames]
     rows += [(nf - 1, a.replace("_", " "), ds[a].values[-1]) for a in _fields(ds)]
@@ -237,8 +239,7 @@ def _views_page(ds, label: str, measures: dict, cidx):
                 key = x[rest, depth] if depth == 2 else -x[rest, depth]
                 rest = rest[np.argsort(key, kind="stable")]
             if len(mv):
-                q.scatter(x[mv, i], x[mv, j], s=size, c="0.82", linewidths=0, label="moved by a condition")
-                q.legend(fontsize=6, loc="upper right")
+                q.scatter(x[mv, i], x[mv, j], s=size, c="0.82", linewidths=0)
             im = q.scatter(x[rest, i], x[rest, j], c=val[rest], s=size, cmap="viridis", linewidths=0)
             q.set_aspect("equal")
             q.set_xlabel(a)
@@ -246,7 +247,9 @@ def _views_page(ds, label: str, measures: dict, cidx):
             view = "plan" if dim == 3 and j == 1 else ("side" if dim == 3 else "particles")
             q.set_title(f"{view}, t = {float(ds.time.values[k]):.4g}: {what}", fontsize=8)
             fig.colorbar(im, ax=q, shrink=0.8, label=what)
-    fig.suptitle(f"{label}: the particles at the largest condition force and at the end", fontsize=9)
+    grey = "; grey: particles a condition moves" if len(mv) else ""
+    title = f"{label}: the particles at the largest condition force and at the end{grey}"
+    fig.suptitle(textwrap.fill(title, 60 * cols), fontsize=9)  # one panel wide in 2D: wrapped to fit
     fig.tight_layout()
     return fig
 

@@ -99,3 +99,24 @@ def test_sphbench_report_with_no_argument_includes_a_case_of_ones_own(tmp_path, 
     assert res.exit_code == 0, res.output
     assert json.loads((tmp_path / "reports" / "my_block.json").read_text())["variants"]["base"]["steps"] == 4
     assert not (tmp_path / "reports" / "my_other_block.json").exists()
+
+
+def test_a_3d_case_of_ones_own_gets_plan_and_side_views(tmp_path):
+    """A 3D case (columns of a body array under a sphere moved down at 0.02): the indenter's
+    displacement is its velocity times the time run, and the views page is drawn."""
+    from tests.test_similarity import _columns_under_a_sphere
+    from sphbench.catalogue import to_toml
+
+    spec = _columns_under_a_sphere(1.0)
+    spec["time"] = {"steps": 180, "cfl": 0.3}  # the sphere, 2 above the columns, touches at t = 50
+    spec["output"] = {"frames": 4}
+    path = tmp_path / "columns_of_my_own.toml"
+    path.write_text(to_toml(spec))
+    ds = api.run(str(path), threads=1)
+    pdf, js = rep.report_case(str(path), tmp_path / "reports")
+    base = json.loads(js.read_text())["variants"]["base"]
+    assert base["dimension"] == 3 and base["particles"] == int(ds.attrs["particles"])
+    t_end = float(ds.time.values[-1])
+    assert base["conditions"]["ind"]["displacement_end"] == pytest.approx([0.0, 0.0, -0.02 * t_end], abs=1e-12)
+    assert base["conditions"]["ind"]["force_peak"][2] > 0  # the columns push the sphere back up
+    assert _pages(pdf) == 3

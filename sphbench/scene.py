@@ -348,10 +348,10 @@ def support_warnings(case: Case) -> list[str]:
     face near an edge counts below 75% and its normal sum is open, so it carries a zone one
     spacing inside its body, and a 2 x 2 column's edges lose a normal (3D, h = 2 dx: 32 of
     the 64 inner particles of a 6^3 cube, 12 of 32 of the column)."""
-    uses = any(it.mode == "contact" for it in case.interactions) or any(
-        b.array is not None and b.array.mode == "contact" for b in case.bodies)
+    from .physics.contact import uses_contact
+
     top = CONTACT_MAX_H_OVER_DX[case.dimension]
-    if not uses or case.kernel.h_over_dx <= top:
+    if not uses_contact(case) or case.kernel.h_over_dx <= top:
         return []
     return [f"kernel.h_over_dx: {case.kernel.h_over_dx:g} is above {top:g}, the largest at which the contact's "
             f"surface rules were measured to give the faces, edges and corners of a {case.dimension}D box their "

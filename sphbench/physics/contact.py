@@ -129,6 +129,12 @@ NPAR = 8  # P_ZONES in par[a, b]: 1 when body a's zones act on body b
 COUNT_TOL = 1e-9
 
 
+@njit(cache=True, inline="always")
+def _counted(r2, supp2):
+    """Whether a neighbour at squared distance r2 counts as within the support (supp2 = 4 h^2)."""
+    return r2 < supp2 * (1.0 - COUNT_TOL)
+
+
 def full_count(dim: int, h_over_dx: float) -> int:
     """Neighbours of an interior particle of the square lattice within the support 2h."""
     rc = 2.0 * h_over_dx
@@ -146,7 +152,6 @@ def surface_flags(x, body, nstart, nidx, supp2, full, flag):
     n = x.shape[0]
     surf = SURFACE_FRACTION * full
     corner = CORNER_FRACTION * full
-    supp2c = supp2 * (1.0 - COUNT_TOL)
     for i in prange(n):
         c = 0
         for k in range(nstart[i], nstart[i + 1]):
@@ -155,7 +160,7 @@ def surface_flags(x, body, nstart, nidx, supp2, full, flag):
                 continue
             dx = x[i, 0] - x[j, 0]
             dy = x[i, 1] - x[j, 1]
-            if dx * dx + dy * dy < supp2c:
+            if _counted(dx * dx + dy * dy, supp2):
                 c += 1
         if c <= corner:
             flag[i] = 2
@@ -171,14 +176,13 @@ def _face_support2(i, cx, cy, x, body, nstart, nidx, supp2, tol, flat):
     (|r.c| < flat); -1 when one lies further than tol outside along c (c is not the
     normal of an open face). The 2D form of _face_support."""
     cnt = 0
-    supp2c = supp2 * (1.0 - COUNT_TOL)
     for k in range(nstart[i], nstart[i + 1]):
         j = nidx[k]
         if body[j] != body[i]:
             continue
         dx = x[j, 0] - x[i, 0]
         dy = x[j, 1] - x[i, 1]
-        if dx * dx + dy * dy >= supp2c:
+        if not _counted(dx * dx + dy * dy, supp2):
             continue
         rc = dx * cx + dy * cy
         if rc > tol:
@@ -218,7 +222,7 @@ def _best_face2(i, ox, oy, fx, fy, cmin, x, body, flag, own, nstart, nidx, supp2
                 continue
             rx = x[j, 0] - x[i, 0]
             ry = x[j, 1] - x[i, 1]
-            if rx * rx + ry * ry >= supp2 * (1.0 - COUNT_TOL):  # a list entry in the skin: not a neighbour
+            if not _counted(rx * rx + ry * ry, supp2):  # a list entry in the skin: not a neighbour
                 continue
             cx = own[j, 0]
             cy = own[j, 1]
@@ -291,7 +295,7 @@ def surface_normals(x, body, flag, nstart, nidx, h, exclude_surface, own, nrm, n
                 continue
             dx = x[i, 0] - x[j, 0]
             dy = x[i, 1] - x[j, 1]
-            if dx * dx + dy * dy >= supp * supp * (1.0 - COUNT_TOL):
+            if not _counted(dx * dx + dy * dy, supp * supp):
                 continue
             ang = math.atan2(ox * own[j, 1] - oy * own[j, 0], ox * own[j, 0] + oy * own[j, 1])
             if jlo < 0 or ang < lo:
@@ -503,7 +507,6 @@ def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
     corner = CORNER_FRACTION * full
     surf_keep = SURFACE_KEEP * full
     corner_keep = CORNER_KEEP * full
-    supp2c = supp2 * (1.0 - COUNT_TOL)
     for i in prange(n):
         old = flag[i]
         c = 0
@@ -514,7 +517,7 @@ def surface_flags3(x, body, nstart, nidx, supp2, full, flag):
             dx = x[i, 0] - x[j, 0]
             dy = x[i, 1] - x[j, 1]
             dz = x[i, 2] - x[j, 2]
-            if dx * dx + dy * dy + dz * dz < supp2c:
+            if _counted(dx * dx + dy * dy + dz * dz, supp2):
                 c += 1
         if c <= corner or old == 2 and c <= corner_keep:
             flag[i] = 2
@@ -570,7 +573,7 @@ def _candidate(i, q, x, body, own, nstart, nidx, supp2, c):
     dx = x[i, 0] - x[j, 0]
     dy = x[i, 1] - x[j, 1]
     dz = x[i, 2] - x[j, 2]
-    if dx * dx + dy * dy + dz * dz >= supp2 * (1.0 - COUNT_TOL):
+    if not _counted(dx * dx + dy * dy + dz * dz, supp2):
         return False
     if (q - 1) % 2 == 1:
         ox += own[i, 0]
@@ -608,7 +611,6 @@ def _face_support(i, c, x, body, nstart, nidx, supp2, tol, flat):
     (|r.c| < flat); -1 when one lies further than tol outside along c (c is not the
     normal of an open face)."""
     cnt = 0
-    supp2c = supp2 * (1.0 - COUNT_TOL)
     for k in range(nstart[i], nstart[i + 1]):
         j = nidx[k]
         if body[j] != body[i]:
@@ -616,7 +618,7 @@ def _face_support(i, c, x, body, nstart, nidx, supp2, tol, flat):
         dx = x[j, 0] - x[i, 0]
         dy = x[j, 1] - x[i, 1]
         dz = x[j, 2] - x[i, 2]
-        if dx * dx + dy * dy + dz * dz >= supp2c:
+        if not _counted(dx * dx + dy * dy + dz * dz, supp2):
             continue
         rc = dx * c[0] + dy * c[1] + dz * c[2]
         if rc > tol:
@@ -657,7 +659,7 @@ def corner_normals3(x, body, flag, nstart, nidx, h, dxs, own, own0, ref, nrm, nn
             dy = x[j, 1] - x[i, 1]
             dz = x[j, 2] - x[i, 2]
             r2 = dx * dx + dy * dy + dz * dz
-            if r2 >= supp2 * (1.0 - COUNT_TOL):
+            if not _counted(r2, supp2):
                 continue
             d = dx * own[i, 0] + dy * own[i, 1] + dz * own[i, 2]
             perp = r2 - d * d
@@ -1233,9 +1235,14 @@ def parameters(case):
     return cmask, par, reach
 
 
+def uses_contact(case) -> bool:
+    """Whether any interaction or body array of the case is a penalty contact."""
+    return (any(it.mode == "contact" for it in case.interactions)
+            or any(b.array is not None and b.array.mode == "contact" for b in case.bodies))
+
+
 def build(case):
-    if not (any(it.mode == "contact" for it in case.interactions)
-            or any(b.array is not None and b.array.mode == "contact" for b in case.bodies)):
+    if not uses_contact(case):
         return None
     cmask, par, reach = parameters(case)
     return Contact(case, cmask, par, reach)

@@ -69,9 +69,9 @@ def _condition_particles(case) -> tuple[list[str], np.ndarray]:
     return list(sc.cond_names), np.asarray(sc.cond)
 
 
-def analyse(ds, cnames: list[str], cidx: np.ndarray | None) -> dict:
-    """The measures of one run; cnames, cidx from :func:`_condition_particles`."""
-    case = case_of(ds)
+def analyse(ds, case, cnames: list[str], cidx: np.ndarray | None) -> dict:
+    """The measures of one run of ``case`` (case_of(ds)); cnames, cidx from
+    :func:`_condition_particles`."""
     axes = list(ds.axis.values)
     t = ds.time_of_step.values
     ke = ds.kinetic_energy.values
@@ -227,12 +227,15 @@ def _views_page(ds, label: str, measures: dict, cidx):
     views = [(0, 1, "x", "y")] if dim == 2 else [(0, 1, "x", "y"), (0, 2, "x", "z")]
     rest0 = np.flatnonzero(~moved)
     mv = np.flatnonzero(moved)
+    span = np.ptp(xall, axis=(0, 1))  # each axis's extent over all frames
+    # per view, a marker about a spacing across
+    sizes = [(0.6 * width * 72.0 * dx / (max(float(span[i]), float(span[j]), dx) + 2 * dx)) ** 2
+             for i, j, _, _ in views]
     for r, (k, what, val) in enumerate(rows):
         x = xall[k]
         for c, (i, j, a, b) in enumerate(views):
             q = ax[r, c]
-            extent = max(float(np.ptp(xall[:, :, i])), float(np.ptp(xall[:, :, j])), dx) + 2 * dx
-            size = (0.6 * width * 72.0 * dx / extent) ** 2  # a marker about a spacing across
+            size = sizes[c]
             rest = rest0
             if dim == 3:  # the particles nearest the viewer last: highest z (plan), lowest y (side)
                 depth = 3 - i - j
@@ -264,8 +267,9 @@ def report(name: str, out_dir, runs: dict):
     with pdf_pages(pdf) as pages:
         for key, ds in runs.items():
             label = f"{name}/{key}" if key != "base" else name
-            cnames, cidx = _condition_particles(case_of(ds)) if ds.attrs.get("condition_names") else ([], None)
-            mm = analyse(ds, cnames, cidx)
+            case = case_of(ds)
+            cnames, cidx = _condition_particles(case) if ds.attrs.get("condition_names") else ([], None)
+            mm = analyse(ds, case, cnames, cidx)
             measures[key] = mm
             save_page(pages, _series_page(ds, label))
             if mm["conditions"]:
